@@ -24,8 +24,8 @@ inline const std::map<std::string, std::string>& corpus_known_defects() {
        "OCCT's healing adds edges when it re-reads the marked file (1178 -> 1181) and raises tolerances; surfaces agree to 1e-15; the cover itself is invalid"},
       {"voron2__x40mm_fan_duct_for_E3D_ChimeraVx6.stp",
        "OCCT's healing adds edges when it re-reads the marked file (355 -> 358) and raises tolerances; surfaces agree to 1e-15"},
-      {"soarm100__Wrist_Roll_Pitch_SO101.step",
-       "embed refuses: area drift 6e-10, volume drift 5e-9 above the integrator noise measured on the cover (1e-10); pointwise 1e-15"},
+      {"occt__trj3_s1-id-203.stp",
+       "embed refuses: BRepGProp's area of one marked face (face 12) differs by 1.4e-8 of the face between cover and stego at every eps down to 1e-14, with no noise left to explain it; pointwise 1e-16"},
       {"occt__trj4_pm2-ec-214.stp",
        "fixed in brep (near-end reference knot); not yet re-run through the pipeline"},
   };

@@ -91,10 +91,17 @@ struct MarkCheck {
   double max_tolerance_raise = 0;  ///< max over edges of (after − before), ≤ 0 when none was raised
   double area_before = 0, area_after = 0, area_drift_rel = 0;
   double volume_before = 0, volume_after = 0, volume_drift_rel = 0;
-  /// OCCT's adaptive integrator disagreeing with itself (eps 1e-10 against 1e-12), the larger of
-  /// cover and stego: on real B-spline faces this reaches 1e-6, so a drift below it says nothing
-  /// about a change. Measured only when the drift exceeds 1e-10 (else 0: the drift passes anyway).
+  /// Areas and volumes come from OCCT's adaptive integrator (BRepGProp), face by face, on the
+  /// faces whose data differ from the cover's (the others are bit-identical and cancel exactly),
+  /// at eps 1e-10; where the drift exceeds 1e-10, the faces that carry it are integrated again on
+  /// both sides at 1e-12, 1e-13, 1e-14 (finest_eps: the finest used) and the drifts are those of
+  /// the finest integrals. The noise: how far those faces' 1e-10 integrals were from the finer
+  /// ones, the larger of cover and stego, relative to the total (0 when nothing was refined).
   double area_noise_rel = 0, volume_noise_rel = 0;
+  double finest_eps = 1e-10;
+  /// Faces whose data differ from the cover's: the ones integrated, checked by BRepCheck and
+  /// along their boundaries (all faces when the topologies do not correspond).
+  std::size_t faces_compared = 0;
   double max_eval_deviation_rel = 0;        ///< |S(u,v) − S'(g(u),h(v))| over samples
   double max_projection_deviation_rel = 0;  ///< distance of sampled cover points to the stego primitive
   /// Face boundaries: |S(p(t)) − S'(p'(t'))| over every pcurve, t' the stego parameter of the same

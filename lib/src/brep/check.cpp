@@ -4,11 +4,24 @@
 #include <BRepCheck_ListOfStatus.hxx>
 #include <BRepCheck_Result.hxx>
 #include <TopAbs.hxx>
-#include <BRepGProp.hxx>
+#include <BRepGProp_Domain.hxx>
+#include <BRepGProp_Face.hxx>
+#include <BRepGProp_Sinert.hxx>
+#include <BRepGProp_Vinert.hxx>
+#include <BRep_Builder.hxx>
+#include <BinTools_Curve2dSet.hxx>
+#include <BinTools_CurveSet.hxx>
+#include <BinTools_OStream.hxx>
+#include <BinTools_SurfaceSet.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS_Compound.hxx>
+#include <TopoDS_Iterator.hxx>
 #include <BRep_Tool.hxx>
 #include <GProp_GProps.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <Geom_RectangularTrimmedSurface.hxx>
+#include <Geom_TrimmedCurve.hxx>
 #include <TopExp.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <Geom2d_Curve.hxx>
@@ -17,9 +30,14 @@
 #include <TopoDS_Face.hxx>
 
 #include <algorithm>
+#include <map>
+#include <optional>
+#include <utility>
 #include <cmath>
 #include <sstream>
+#include <future>
 
+#include "brep/embed_model.h"
 #include "brep/model.h"
 #include "brep/occt_guard.h"
 
@@ -37,30 +55,103 @@ constexpr double gprop_eps = 1e-10;
 constexpr int eval_samples = 9;
 constexpr int projection_samples = 5;
 
-double relative_drift(double a, double b) {
-  const double scale = std::max(std::abs(a), std::abs(b));
-  return scale > 0 ? std::abs(a - b) / scale : 0.0;
-}
 
-/// A finer request to the same integrator, to measure its noise on the cover.
-constexpr double gprop_eps_fine = 1e-12;
+/// Finer requests to the same integrator for the faces whose cover and stego integrals disagree
+/// beyond the bound (1e-14: about where the integrator's own rounding takes over).
+constexpr double refinement_eps[] = {1e-12, 1e-13, 1e-14};
 
-struct Properties {
+// Area and volume, face by face. BRepGProp::SurfaceProperties / VolumeProperties (OCCT 7.6,
+// BRepGProp.cxx surfaceProperties / volumeProperties) are a loop over TopExp_Explorer(S, FACE)
+// that integrates each face on its own (BRepGProp_Face + BRepGProp_Domain + BRepGProp_Sinert /
+// BRepGProp_Vinert at one location point and the requested eps) and adds the results
+// (GProp_GProps::Add); a face's integral depends on nothing but its surface, its location and
+// orientation, its edges' pcurves on it (for a plane: the 3D curve they are computed from),
+// their ranges, the location point and eps. So a face whose data are bit-identical in cover and
+// stego (face_signature below) contributes bit-identical integrals to both sums: the drift of
+// the totals is exactly the drift summed over the other faces, and only those are integrated
+// at the check's precision. The volume of each face is taken relative to one point, the same for
+// both shapes, so that the per-face volumes compare (the total does not depend on the point).
+
+/// The integrals of one face occurrence at `eps` (< 1: adaptive; else OCCT's fixed Gauss order).
+struct FaceIntegrals {
   double area = 0, volume = 0;
 };
-Properties properties(const TopoDS_Shape& s, double eps) {
-  Properties p;
-  GProp_GProps a;
-  BRepGProp::SurfaceProperties(s, a, eps);
-  p.area = a.Mass();
-  TopTools_IndexedMapOfShape solids;
-  TopExp::MapShapes(s, TopAbs_SOLID, solids);
-  if (solids.Extent() > 0) {
-    GProp_GProps v;
-    BRepGProp::VolumeProperties(s, v, eps);
-    p.volume = v.Mass();
+FaceIntegrals integrate(const TopoDS_Face& f, const gp_Pnt& origin, double eps, bool with_volume) {
+  FaceIntegrals out;
+  TopLoc_Location loc;
+  if (BRep_Tool::Surface(f, loc).IsNull()) return out;  // as BRepGProp: no surface, no contribution
+  BRepGProp_Face bf(f);
+  BRepGProp_Domain bd;
+  const bool natural = f.NbChildren() == 0;
+  if (!natural) bd.Init(f);
+  BRepGProp_Sinert s;
+  s.SetLocation(origin);
+  if (eps < 1.0) s.Perform(bf, bd, eps);
+  else if (natural) s.Perform(bf);
+  else s.Perform(bf, bd);
+  out.area = s.Mass();
+  const TopAbs_Orientation o = f.Orientation();
+  if (with_volume && (o == TopAbs_FORWARD || o == TopAbs_REVERSED)) {
+    if (!natural) bd.Init(f);
+    BRepGProp_Vinert v;
+    v.SetLocation(origin);
+    if (eps < 1.0) v.Perform(bf, bd, eps);
+    else if (natural) v.Perform(bf);
+    else v.Perform(bf, bd);
+    out.volume = v.Mass();
   }
-  return p;
+  return out;
+}
+
+/// Every datum of a face occurrence that its integrals and its BRepCheck verdict (face, wires,
+/// edges and vertices in its context) read, as bytes (BinTools writes every double as it is):
+/// equal signatures mean bit-identical inputs.
+std::string face_signature(const TopoDS_Face& f) {
+  std::ostringstream bytes(std::ios::out | std::ios::binary);
+  BinTools_OStream os(bytes);
+  auto put_trsf = [&](const TopLoc_Location& l) { os << l.Transformation(); };
+  os << int(f.Orientation());
+  put_trsf(f.Location());
+  os << BRep_Tool::Tolerance(f) << BRep_Tool::NaturalRestriction(f);
+  TopLoc_Location sloc;
+  const Handle(Geom_Surface)& surface = BRep_Tool::Surface(f, sloc);
+  if (!surface.IsNull()) BinTools_SurfaceSet::WriteSurface(surface, os);
+  put_trsf(sloc);
+  for (TopoDS_Iterator w(f); w.More(); w.Next()) {
+    os << int(w.Value().Orientation()) << int(w.Value().ShapeType());
+    if (w.Value().ShapeType() != TopAbs_WIRE) continue;
+    for (TopoDS_Iterator it(w.Value()); it.More(); it.Next()) {
+      if (it.Value().ShapeType() != TopAbs_EDGE) continue;
+      const TopoDS_Edge e = TopoDS::Edge(it.Value());
+      os << int(e.Orientation()) << BRep_Tool::Tolerance(e) << BRep_Tool::Degenerated(e)
+         << BRep_Tool::SameParameter(e) << BRep_Tool::SameRange(e);
+      put_trsf(e.Location());
+      TopLoc_Location cloc;
+      double c0 = 0, c1 = 0;
+      const Handle(Geom_Curve) curve = BRep_Tool::Curve(e, cloc, c0, c1);
+      if (!curve.IsNull()) BinTools_CurveSet::WriteCurve(curve, os);
+      put_trsf(cloc);
+      os << c0 << c1;
+      // Both sides of a seam; on a plane the pcurve is computed from the 3D curve, as the
+      // integrator and BRepCheck get it.
+      for (TopAbs_Orientation side : {TopAbs_FORWARD, TopAbs_REVERSED}) {
+        double p0 = 0, p1 = 0;
+        const Handle(Geom2d_Curve) pc = BRep_Tool::CurveOnSurface(TopoDS::Edge(e.Oriented(side)), f, p0, p1);
+        if (!pc.IsNull()) BinTools_Curve2dSet::WriteCurve2d(pc, os);
+        os << p0 << p1;
+      }
+      for (TopoDS_Iterator vi(e); vi.More(); vi.Next()) {
+        const TopoDS_Vertex v = TopoDS::Vertex(vi.Value());
+        os << int(v.Orientation()) << BRep_Tool::Pnt(v) << BRep_Tool::Tolerance(v);
+        try {
+          os << BRep_Tool::Parameter(v, e) << BRep_Tool::Parameter(v, e, f);
+        } catch (const Standard_Failure&) {
+          os << int(-1);  // no parameter representation: the same on both sides if unchanged
+        }
+      }
+    }
+  }
+  return bytes.str();
 }
 
 std::vector<double> samples_in(Interval d, int n) {
@@ -129,10 +220,12 @@ double polish_on_curve(const Geom_Curve& c, const gp_Pnt& p, double t, double lo
 constexpr int boundary_samples = 11;
 
 /// Max over corresponding faces and edges (same exploration order) of |S(p(t)) − S'(p'(t'))|.
-double boundary_deviation(const TopTools_IndexedMapOfShape& f0, const TopTools_IndexedMapOfShape& f1) {
+/// Only the changed faces are passed: on a bit-identical face every term is exactly 0.
+double boundary_deviation(const std::vector<TopoDS_Face>& f0, const std::vector<TopoDS_Face>& f1) {
   double worst = 0;
-  for (int i = 1; i <= f0.Extent(); ++i) {
-    const TopoDS_Face a = TopoDS::Face(f0(i)), b = TopoDS::Face(f1(i));
+  for (std::size_t i = 0; i < f0.size(); ++i) {
+    const TopoDS_Face& a = f0[i];
+    const TopoDS_Face& b = f1[i];
     const Handle(Geom_Surface) sa = BRep_Tool::Surface(a), sb = BRep_Tool::Surface(b);
     if (sa.IsNull() || sb.IsNull()) continue;
     TopTools_IndexedMapOfShape ea, eb;
@@ -146,6 +239,8 @@ double boundary_deviation(const TopTools_IndexedMapOfShape& f0, const TopTools_I
       const Handle(Geom2d_Curve) pb = BRep_Tool::CurveOnSurface(xb, b, fb, lb);
       if (pa.IsNull() || pb.IsNull()) continue;
       const Handle(Geom_Curve) ca = BRep_Tool::Curve(xa, ca0, ca1), cb = BRep_Tool::Curve(xb, cb0, cb1);
+      // One projector per edge (its Extrema set-up is built once), only if some sample needs it.
+      std::optional<GeomAPI_ProjectPointOnCurve> projector;
       for (int j = 0; j < boundary_samples; ++j) {
         const double t = fa + (la - fa) * double(j) / double(boundary_samples - 1);
         // The stego parameter of the same edge point: by projection on the stego's 3D curve (a
@@ -159,8 +254,10 @@ double boundary_deviation(const TopTools_IndexedMapOfShape& f0, const TopTools_I
           if (cb->Value(t).Distance(target) == 0.0) {
             tb = t;
           } else {
-            GeomAPI_ProjectPointOnCurve proj(target, cb, cb0, cb1);
-            if (proj.NbPoints() > 0) tb = polish_on_curve(*cb, target, proj.LowerDistanceParameter(), cb0, cb1);
+            if (!projector) projector.emplace().Init(cb, cb0, cb1);
+            projector->Perform(target);
+            if (projector->NbPoints() > 0)
+              tb = polish_on_curve(*cb, target, projector->LowerDistanceParameter(), cb0, cb1);
           }
         }
         const gp_Pnt2d qa = pa->Value(t), qb = pb->Value(tb);
@@ -233,19 +330,52 @@ std::string MarkCheck::summary() const {
      << vertices_after << ", tolerance raise " << max_tolerance_raise << ", area drift " << area_drift_rel
      << " (noise " << area_noise_rel << "), volume drift " << volume_drift_rel << " (noise " << volume_noise_rel << ")" << ", eval dev " << max_eval_deviation_rel << ", proj dev "
      << max_projection_deviation_rel << ", boundary dev " << max_boundary_deviation_rel << ", primitives " << primitives_compared << " (unmatched "
-     << primitives_unmatched << ")";
+     << primitives_unmatched << "), faces compared " << faces_compared;
+  if (finest_eps < 1e-10) os << ", integrated down to eps " << finest_eps << " where cover and stego disagreed";
   if (!invalid_after.empty()) os << ", invalid after: " << invalid_after;
   return os.str();
 }
 
-Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& stego) {
+namespace {
+
+/// The cover's own handles for the primitives of `marked` (a model of the stego, whose handles
+/// the mark changed in place), found through the sub-shape at the same exploration index of the
+/// cover (a deep copy explores in the same order).
+std::vector<brep::Primitive> cover_primitives(const brep::Model& marked, const TopTools_IndexedMapOfShape& f0,
+                                              const TopTools_IndexedMapOfShape& f1, const TopTools_IndexedMapOfShape& e0,
+                                              const TopTools_IndexedMapOfShape& e1) {
+  std::map<const TopoDS_TShape*, int> face_index, edge_index;
+  for (int i = f1.Extent(); i >= 1; --i) face_index[f1(i).TShape().get()] = i;
+  for (int i = e1.Extent(); i >= 1; --i) edge_index[e1(i).TShape().get()] = i;
+  std::vector<brep::Primitive> out;
+  for (const brep::Primitive& p : marked.primitives) {
+    brep::Primitive q;
+    q.kind = p.kind;
+    if (p.kind == PrimitiveKind::surface && !p.faces.empty()) {
+      if (auto it = face_index.find(p.faces.front().TShape().get()); it != face_index.end()) {
+        TopLoc_Location loc;  // the handle itself: with a location, Surface(F) returns a moved copy
+        Handle(Geom_Surface) s = BRep_Tool::Surface(TopoDS::Face(f0(it->second)), loc);
+        while (auto rts = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = rts->BasisSurface();
+        q.surface = Handle(Geom_BSplineSurface)::DownCast(s);
+      }
+    } else if (p.kind == PrimitiveKind::curve && !p.edges.empty()) {
+      if (auto it = edge_index.find(p.edges.front().TShape().get()); it != edge_index.end()) {
+        double a = 0, b = 0;
+        TopLoc_Location loc;
+        Handle(Geom_Curve) c = BRep_Tool::Curve(TopoDS::Edge(e0(it->second)), loc, a, b);
+        while (auto tc = Handle(Geom_TrimmedCurve)::DownCast(c)) c = tc->BasisCurve();
+        q.curve = Handle(Geom_BSplineCurve)::DownCast(c);
+      }
+    }
+    out.push_back(std::move(q));
+  }
+  return out;
+}
+
+Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const brep::Model* marked) {
   return occt::guarded("check_mark", [&]() -> Result<MarkCheck> {
     if (cover.IsNull() || stego.IsNull()) return fail(Errc::invalid_argument, "check_mark: null shape");
     MarkCheck c;
-    c.valid_before = BRepCheck_Analyzer(cover).IsValid();
-    const BRepCheck_Analyzer after(stego);
-    c.valid_after = after.IsValid();
-    if (c.valid_before && !c.valid_after) c.invalid_after = invalidity(after, stego);
     TopTools_IndexedMapOfShape f0, f1, e0, e1, v0, v1;
     TopExp::MapShapes(cover, TopAbs_FACE, f0);
     TopExp::MapShapes(stego, TopAbs_FACE, f1);
@@ -273,39 +403,167 @@ Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& steg
       c.max_tolerance_raise = t1 - t0;
     }
     if (e0.Extent() == 0) c.max_tolerance_raise = 0;
-    const Properties p0 = properties(cover, gprop_eps), p1 = properties(stego, gprop_eps);
-    // The noise only matters where a drift exceeds the bound (the fine integration is the most
-    // expensive part of the check); it is measured on both sides, since the stego's knots and
-    // weights give the integrator other subdivisions, so it can struggle on either.
-    const bool area_high = relative_drift(p0.area, p1.area) > property_tolerance_rel;
-    const bool volume_high = relative_drift(p0.volume, p1.volume) > property_tolerance_rel;
-    if (area_high || volume_high) {
-      const Properties fc = properties(cover, gprop_eps_fine), fs = properties(stego, gprop_eps_fine);
-      c.area_noise_rel = std::max(relative_drift(p0.area, fc.area), relative_drift(p1.area, fs.area));
-      c.volume_noise_rel = std::max(relative_drift(p0.volume, fc.volume), relative_drift(p1.volume, fs.volume));
+
+    // The face occurrences in BRepGProp's order, paired when the topologies correspond; a pair
+    // is changed unless both signatures are equal (all faces are, when they do not correspond).
+    std::vector<TopoDS_Face> o0, o1;
+    for (TopExp_Explorer x(cover, TopAbs_FACE); x.More(); x.Next()) o0.push_back(TopoDS::Face(x.Current()));
+    for (TopExp_Explorer x(stego, TopAbs_FACE); x.More(); x.Next()) o1.push_back(TopoDS::Face(x.Current()));
+    const bool corresponds = o0.size() == o1.size() && f0.Extent() == f1.Extent() && e0.Extent() == e1.Extent() &&
+                             v0.Extent() == v1.Extent();
+    std::vector<bool> changed(o0.size(), true);
+    if (corresponds)
+      for (std::size_t i = 0; i < o0.size(); ++i) changed[i] = face_signature(o0[i]) != face_signature(o1[i]);
+    std::vector<TopoDS_Face> changed0, changed1;
+    if (corresponds)
+      for (std::size_t i = 0; i < o0.size(); ++i)
+        if (changed[i]) { changed0.push_back(o0[i]); changed1.push_back(o1[i]); }
+    c.faces_compared = corresponds ? changed0.size() : o0.size();
+
+    // Validity: of the changed faces with their wires, edges and vertices (each in the context of
+    // the face), as BRepCheck_Analyzer of the whole shape checks them; the other faces, and the
+    // sub-shapes' checks in their context, read bit-identical data. Shells and solids are not
+    // re-checked: their checks are topological (connexity, closure, orientation), and the
+    // topology is the cover's (the counts above and the pairing).
+    auto faces_compound = [](const std::vector<TopoDS_Face>& faces) {
+      TopoDS_Compound out;
+      BRep_Builder b;
+      b.MakeCompound(out);
+      for (const TopoDS_Face& f : faces) b.Add(out, f);
+      return out;
+    };
+    const TopoDS_Shape checked0 = corresponds ? TopoDS_Shape(faces_compound(changed0)) : cover;
+    const TopoDS_Shape checked1 = corresponds ? TopoDS_Shape(faces_compound(changed1)) : stego;
+    c.valid_before = BRepCheck_Analyzer(checked0).IsValid();
+    const BRepCheck_Analyzer after(checked1);
+    c.valid_after = after.IsValid();
+    if (c.valid_before && !c.valid_after) c.invalid_after = invalidity(after, stego);
+
+    // Area and volume: the totals at OCCT's fixed Gauss order (they are only the denominators),
+    // the changed faces adaptively on both sides; unchanged faces cancel exactly.
+    TopTools_IndexedMapOfShape solids;
+    TopExp::MapShapes(cover, TopAbs_SOLID, solids);
+    const bool with_volume = solids.Extent() > 0;
+    gp_XYZ centre(0, 0, 0);  // a point near the model, as BRepGProp takes the vertices' mean
+    for (int i = 1; i <= v0.Extent(); ++i) centre += BRep_Tool::Pnt(TopoDS::Vertex(v0(i))).XYZ();
+    if (v0.Extent() > 0) centre /= double(v0.Extent());
+    const gp_Pnt origin(centre);
+    auto sum = [&](const std::vector<TopoDS_Face>& faces, double eps) {
+      FaceIntegrals t;
+      for (const TopoDS_Face& f : faces) {
+        const FaceIntegrals x = integrate(f, origin, eps, with_volume);
+        t.area += x.area;
+        t.volume += x.volume;
+      }
+      return t;
+    };
+    // eps ≥ 1: the fixed order, whose error (1e-8–1e-5 on B-spline faces) is nothing to a denominator.
+    const FaceIntegrals total = sum(o0, 1.0);
+    const double area_scale = std::max(std::abs(total.area), 1e-300);
+    const double volume_scale = std::max(std::abs(total.volume), 1e-300);
+
+    // The groups compared: each changed face with its counterpart, or all faces of each side
+    // when the topologies do not correspond.
+    std::vector<std::vector<TopoDS_Face>> g0, g1;
+    if (corresponds) {
+      for (std::size_t i = 0; i < changed0.size(); ++i) {
+        g0.push_back({changed0[i]});
+        g1.push_back({changed1[i]});
+      }
+    } else {
+      g0.push_back(o0);
+      g1.push_back(o1);
     }
-    c.area_before = p0.area;
-    c.area_after = p1.area;
-    c.volume_before = p0.volume;
-    c.volume_after = p1.volume;
-    c.area_drift_rel = relative_drift(p0.area, p1.area);
-    c.volume_drift_rel = relative_drift(p0.volume, p1.volume);
+    // Cover and stego are separate objects (a deep copy: no shared geometry, adaptors or caches),
+    // so their integrals run side by side; BRepGProp_Gauss keeps no global state (OCCT 7.6).
+    using Integrals = std::vector<FaceIntegrals>;
+    auto both = [&](const std::vector<std::size_t>& which, double eps) {
+      auto side = [&](const std::vector<std::vector<TopoDS_Face>>& groups) {
+        Integrals out;
+        for (std::size_t k : which) out.push_back(sum(groups[k], eps));
+        return out;
+      };
+      auto stego_side = std::async(std::launch::async, [&] { return side(g1); });
+      Integrals cover_side = side(g0);
+      return std::pair{std::move(cover_side), stego_side.get()};
+    };
+    std::vector<std::size_t> every(g0.size());
+    for (std::size_t k = 0; k < every.size(); ++k) every[k] = k;
+    auto [i0, i1] = both(every, gprop_eps);
+    const Integrals first0 = i0, first1 = i1;
+    auto drift = [&](double FaceIntegrals::*what, double scale) {
+      double d = 0;
+      for (std::size_t k = 0; k < i0.size(); ++k) d += i1[k].*what - i0[k].*what;
+      return std::abs(d) / scale;
+    };
+    auto update_drifts = [&] {
+      c.area_drift_rel = drift(&FaceIntegrals::area, area_scale);
+      c.volume_drift_rel = with_volume ? drift(&FaceIntegrals::volume, volume_scale) : 0.0;
+    };
+    update_drifts();
+    // A drift above the bound: the groups that can carry it (with every group below
+    // bound / (10 n) the drift could not exceed a tenth of the bound) are integrated again at
+    // finer requests, on both sides, until the drift is within the bound. On real trimmed B-spline
+    // faces the 1e-10 request can settle on a value 3e-7 off that only 1e-14 corrects
+    // (soarm100__Wrist_Roll_Pitch_SO101: one face, the cover's side).
+    const double group_floor = property_tolerance_rel / (10.0 * double(std::max<std::size_t>(g0.size(), 1)));
+    for (double eps : refinement_eps) {
+      if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
+      std::vector<std::size_t> which;
+      for (std::size_t k = 0; k < i0.size(); ++k)
+        if (std::abs(i1[k].area - i0[k].area) > group_floor * area_scale ||
+            (with_volume && std::abs(i1[k].volume - i0[k].volume) > group_floor * volume_scale))
+          which.push_back(k);
+      if (which.empty()) break;
+      auto [r0, r1] = both(which, eps);
+      for (std::size_t j = 0; j < which.size(); ++j) {
+        i0[which[j]] = r0[j];
+        i1[which[j]] = r1[j];
+      }
+      c.finest_eps = eps;
+      update_drifts();
+    }
+    // The noise that can explain what drift is left: how far the groups that still disagree
+    // moved from their 1e-10 integrals to their finest ones, the larger of cover and stego (the
+    // integrator can struggle on either side). Groups that agree do not lend theirs.
+    auto moved = [&](const Integrals& a, const Integrals& b, double FaceIntegrals::*what, double scale) {
+      double d = 0;
+      for (std::size_t k = 0; k < a.size(); ++k)
+        if (std::abs(i1[k].*what - i0[k].*what) > group_floor * scale) d += std::abs(a[k].*what - b[k].*what);
+      return d / scale;
+    };
+    c.area_noise_rel = std::max(moved(first0, i0, &FaceIntegrals::area, area_scale), moved(first1, i1, &FaceIntegrals::area, area_scale));
+    c.volume_noise_rel = with_volume ? std::max(moved(first0, i0, &FaceIntegrals::volume, volume_scale),
+                                                moved(first1, i1, &FaceIntegrals::volume, volume_scale)) : 0.0;
+    double da = 0, dv = 0;
+    for (std::size_t k = 0; k < i0.size(); ++k) {
+      da += i1[k].area - i0[k].area;
+      dv += i1[k].volume - i0[k].volume;
+    }
+    c.area_before = total.area;
+    c.area_after = total.area + da;
+    c.volume_before = total.volume;
+    c.volume_after = total.volume + dv;
 
-    if (f0.Extent() == f1.Extent() && e0.Extent() == e1.Extent())
-      c.max_boundary_deviation_rel = boundary_deviation(f0, f1) / std::max(brep::model_size(cover), 1e-300);
-
-    // Deviations of each markable primitive from its match in the stego.
-    auto model = brep::discover(cover);
-    if (!model) return fail(model.error().code, model.error().message);
-    const CoverRecord& record = model->survey.record;
+    // Deviations of each markable primitive from its match in the stego: those of the model that
+    // was marked (its record is the cover's), else every markable primitive of the cover.
+    Result<brep::Model> discovered = marked && corresponds ? Result<brep::Model>(brep::Model{}) : brep::discover(cover);
+    if (!discovered) return fail(discovered.error().code, discovered.error().message);
+    const CoverRecord& record = marked && corresponds ? marked->survey.record : discovered->survey.record;
+    const std::vector<brep::Primitive> primitives =
+        marked && corresponds ? cover_primitives(*marked, f0, f1, e0, e1) : std::move(discovered->primitives);
     const double size = record.model_size > 0 ? record.model_size : 1.0;
+    if (corresponds) c.max_boundary_deviation_rel = boundary_deviation(changed0, changed1) / size;
     const brep::StegoNets nets = brep::all_nets(stego);
     const auto matches = brep::match(record, nets);
-    for (std::size_t pi = 0; pi < model->primitives.size(); ++pi) {
-      const brep::Primitive& p = model->primitives[pi];
+    for (std::size_t pi = 0; pi < primitives.size(); ++pi) {
+      const brep::Primitive& p = primitives[pi];
       const PrimitiveRecord& pr = record.primitives[pi];
       const auto& m = matches[pi];
-      if (!m) { ++c.primitives_unmatched; continue; }
+      if (!m || (p.kind == PrimitiveKind::surface ? p.surface.IsNull() : p.curve.IsNull())) {
+        ++c.primitives_unmatched;
+        continue;
+      }
       ++c.primitives_compared;
       // As extraction does: a symmetric net matches under several orientations; the cover's own
       // orientation is the right one when it is among them.
@@ -344,26 +602,41 @@ Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& steg
         };
         const bool swapped = ru->where.stego_dir == Direction::v;
         double eval_dev = 0, proj_dev = 0;
+        // The stego (u, v) of a cover (u, v) by the fitted maps.
+        auto mapped = [&](double u, double v) {
+          const double a = slot_u ? brep::stego_parameter(*ru, pr.u, ru->fit.map(u)) : unmapped(*ru, cu, u);
+          const double b = slot_v ? brep::stego_parameter(*rv, pr.v, rv->fit.map(v)) : unmapped(*rv, cv, v);
+          return swapped ? std::pair{b, a} : std::pair{a, b};
+        };
         const auto us = samples_in(slot_u ? pr.u.domain() : cu, eval_samples),
                    vs = samples_in(slot_v ? pr.v.domain() : cv, eval_samples);
         for (double u : us)
           for (double v : vs) {
-            const double a = slot_u ? brep::stego_parameter(*ru, pr.u, ru->fit.map(u)) : unmapped(*ru, cu, u);
-            const double b = slot_v ? brep::stego_parameter(*rv, pr.v, rv->fit.map(v)) : unmapped(*rv, cv, v);
-            const gp_Pnt q = swapped ? s1->Value(b, a) : s1->Value(a, b);
-            eval_dev = std::max(eval_dev, p.surface->Value(u, v).Distance(q));
+            const auto [a, b] = mapped(u, v);
+            eval_dev = std::max(eval_dev, p.surface->Value(u, v).Distance(s1->Value(a, b)));
           }
+        // The distance of cover points to the stego surface: Newton from the mapped parameters
+        // (any surface point bounds the distance from above, so a small one proves it small);
+        // Extrema's global search, set up once per surface, only where that stays above the bound.
         const auto up = samples_in(cu, projection_samples), vp = samples_in(cv, projection_samples);
         double ulo, uhi, vlo, vhi;
         s1->Bounds(ulo, uhi, vlo, vhi);
+        std::optional<GeomAPI_ProjectPointOnSurf> projector;
         for (double u : up)
           for (double v : vp) {
             const gp_Pnt target = p.surface->Value(u, v);
-            GeomAPI_ProjectPointOnSurf proj(target, s1, ulo, uhi, vlo, vhi, Extrema_ExtAlgo_Grad);
-            if (proj.NbPoints() == 0) { proj_dev = std::numeric_limits<double>::infinity(); continue; }
-            double pu = 0, pv = 0;
-            proj.LowerDistanceParameters(pu, pv);
-            proj_dev = std::max(proj_dev, std::min(proj.LowerDistance(), refine_on_surface(*s1, target, pu, pv)));
+            const auto [a, b] = mapped(u, v);
+            double d = refine_on_surface(*s1, target, std::clamp(a, ulo, uhi), std::clamp(b, vlo, vhi));
+            if (!(d <= shape_tolerance_rel * size)) {
+              if (!projector) projector.emplace().Init(s1, ulo, uhi, vlo, vhi, Extrema_ExtAlgo_Grad);
+              projector->Perform(target);
+              if (projector->NbPoints() > 0) {
+                double pu = 0, pv = 0;
+                projector->LowerDistanceParameters(pu, pv);
+                d = std::min({d, projector->LowerDistance(), refine_on_surface(*s1, target, pu, pv)});
+              }
+            }
+            proj_dev = std::max(proj_dev, d);
           }
         c.max_eval_deviation_rel = std::max(c.max_eval_deviation_rel, eval_dev / size);
         c.max_projection_deviation_rel = std::max(c.max_projection_deviation_rel, proj_dev / size);
@@ -374,12 +647,18 @@ Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& steg
         double eval_dev = 0, proj_dev = 0;
         for (double u : samples_in(pr.u.domain(), eval_samples * eval_samples))
           eval_dev = std::max(eval_dev, p.curve->Value(u).Distance(c1->Value(brep::stego_parameter(*r, pr.u, r->fit.map(u)))));
+        std::optional<GeomAPI_ProjectPointOnCurve> projector;  // as for surfaces
         for (double u : samples_in(pr.u.domain(), projection_samples * projection_samples)) {
           const gp_Pnt target = p.curve->Value(u);
-          GeomAPI_ProjectPointOnCurve proj(target, c1);
-          if (proj.NbPoints() == 0) { proj_dev = std::numeric_limits<double>::infinity(); continue; }
-          proj_dev = std::max(proj_dev, std::min(proj.LowerDistance(),
-                                                 refine_on_curve(*c1, target, proj.LowerDistanceParameter())));
+          const double t = std::clamp(brep::stego_parameter(*r, pr.u, r->fit.map(u)), c1->FirstParameter(), c1->LastParameter());
+          double d = refine_on_curve(*c1, target, t);
+          if (!(d <= shape_tolerance_rel * size)) {
+            if (!projector) projector.emplace().Init(c1, c1->FirstParameter(), c1->LastParameter());
+            projector->Perform(target);
+            if (projector->NbPoints() > 0)
+              d = std::min({d, projector->LowerDistance(), refine_on_curve(*c1, target, projector->LowerDistanceParameter())});
+          }
+          proj_dev = std::max(proj_dev, d);
         }
         c.max_eval_deviation_rel = std::max(c.max_eval_deviation_rel, eval_dev / size);
         c.max_projection_deviation_rel = std::max(c.max_projection_deviation_rel, proj_dev / size);
@@ -387,6 +666,14 @@ Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& steg
     }
     return c;
   });
+}
+
+}  // namespace
+
+Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& stego) { return check(cover, stego, nullptr); }
+
+Result<MarkCheck> brep::check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Model& marked) {
+  return check(cover, stego, &marked);
 }
 
 }  // namespace knotmark

@@ -298,7 +298,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
     if (!cover_shape) return Unexpected(cover_shape.error());
     auto report = brep::embed_model(l.model, l.read.shape, *symbols, options.code);
     if (!report) return Unexpected(report.error());
-    auto check = check_mark(*cover_shape, l.read.shape);
+    auto check = brep::check_marked_model(*cover_shape, l.read.shape, l.model);
     if (!check) return Unexpected(check.error());
     summary.check = exactness_of(*check);
     if (!summary.check.passed)
