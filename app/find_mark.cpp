@@ -1,5 +1,7 @@
 #include "find_mark.h"
 
+#include <algorithm>
+
 namespace knotmark::app {
 
 void add_cover_source(CLI::App& cmd, CoverSource& source) {
@@ -48,6 +50,13 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
   if (!registry) return Unexpected(registry.error());
   auto candidates = registry->find_covers(suspect->fingerprints());
   if (!candidates) return Unexpected(candidates.error());
+  // A suspect moved or rescaled as a whole shares no fingerprint: rank covers by net structure
+  // too, after those (extraction registers the suspect to each candidate's frame).
+  auto by_structure = registry->find_covers_by_structure(suspect->structure_keys());
+  if (!by_structure) return Unexpected(by_structure.error());
+  for (const CoverMatch& m : *by_structure)
+    if (std::none_of(candidates->begin(), candidates->end(), [&](const CoverMatch& c) { return c.cover_id == m.cover_id; }))
+      candidates->push_back(m);
   if (candidates->empty())
     return fail(Errc::no_valid_mark, "the registry knows no cover that shares a B-spline primitive with " + suspect_path);
   // Best-matching cover first; the others are tried only when it yields no mark under this key.

@@ -25,7 +25,7 @@ using namespace knotmark;
 using namespace knotmark::robust;
 
 int usage() {
-  std::cerr << "usage: knotmark-robustness run COVER --work DIR --out RESULTS.tsv [--other COVER2] [--max-embed S]\n"
+  std::cerr << "usage: knotmark-robustness run COVER --work DIR --out RESULTS.tsv [--other COVER2] [--max-embed S] [--attacks ID,ID...]\n"
                "       knotmark-robustness report --out ROBUSTNESS.md [--analysis FILE] [--command CMD] RESULTS.tsv...\n";
   return 1;
 }
@@ -37,12 +37,14 @@ int run(int argc, char** argv) {
   const fs::path cover_path = argv[2];
   fs::path work = fs::temp_directory_path(), out, other;
   double max_embed = 1e9;
+  std::string only;  // ",id1,id2,": run only these attacks and controls (for quick checks)
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--work") work = argv[i + 1];
     else if (flag == "--out") out = argv[i + 1];
     else if (flag == "--other") other = argv[i + 1];
     else if (flag == "--max-embed") max_embed = std::atof(argv[i + 1]);
+    else if (flag == "--attacks") only = "," + std::string(argv[i + 1]) + ",";
     else return usage();
   }
   if (out.empty()) return usage();
@@ -62,7 +64,9 @@ int run(int argc, char** argv) {
     results << "# skipped\t" << name << "\tembed took " << mark->embed_seconds << " s\n";
     return 0;
   }
+  auto wanted = [&](const std::string& id) { return only.empty() || only.find("," + id + ",") != std::string::npos; };
   for (const Attack& attack : all_attacks()) {
+    if (!wanted(attack.id)) continue;
     const Outcome o = run_attack(*mark, attack.id, work);
     results << to_tsv(o) << '\n';
     results.flush();
@@ -73,6 +77,7 @@ int run(int argc, char** argv) {
   if (!other.empty())
     if (auto c = read_cover(other)) other_cover = *c;
   for (const std::string& id : control_ids) {
+    if (!wanted(id)) continue;
     const Outcome o = run_control(*mark, id, other_cover ? &*other_cover : nullptr);
     results << to_tsv(o) << '\n';
   }

@@ -97,6 +97,9 @@ class Suspect {
 
   /// The control-net fingerprints of the suspect's B-spline primitives.
   const std::vector<Fingerprint>& fingerprints() const noexcept;
+  /// The similarity-invariant structure keys of the same nets (registry lookup of a moved or
+  /// rescaled suspect: Registry::find_covers_by_structure).
+  const std::vector<std::int64_t>& structure_keys() const noexcept;
   const std::string& hash() const noexcept;  ///< hex BLAKE2b-256 of the file's bytes
 
  private:

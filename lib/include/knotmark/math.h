@@ -154,6 +154,9 @@ Result<WeightGrid> apply_factors(const WeightGrid& grid, Direction dir, std::spa
 /// Errors: invalid_argument (shape mismatch, non-positive weights).
 Result<std::vector<double>> direction_ratios(const WeightGrid& cover, const WeightGrid& stego, Direction dir);
 
+/// fit_map's residual tolerance for exact data: above the ~1e-12 noise of a 12-digit re-export.
+inline constexpr double default_fit_tolerance = 1e-9;
+
 /// The map fitted from cover and stego knots and weight ratios of one direction.
 struct MapFit {
   MobiusMap map;         ///< in the cover's parameter; the stego's knot range is renormalised to it
@@ -169,7 +172,19 @@ struct MapFit {
 /// structure (degree, knot count, mults, ratio count, ratio ≤ 0), not_mobius_image when the
 /// residual exceeds `tolerance` or no increasing map fits.
 Result<MapFit> fit_map(const KnotVector& cover, const KnotVector& stego,
-                       std::span<const double> weight_ratios, double tolerance = 1e-9);
+                       std::span<const double> weight_ratios, double tolerance = default_fit_tolerance);
+
+/// The significant decimal digits a set of values carries: the most that any of them needs to
+/// round-trip (shortest decimal form), 1..17. A file written with 8 digits gives 8, one written
+/// by OCCT with its defaults 12–17.
+int carried_digits(std::span<const double> values);
+
+/// fit_map's tolerance for a stego direction whose knots and weights carry `digits` significant
+/// digits: twice the largest rounding error those digits allow on the normalised knots
+/// (half a unit in the last digit, over the stego domain length) and on the log weights, never
+/// below default_fit_tolerance. The symbol is still decided by its bin, so the bound is only
+/// useful while it stays well inside a bin (callers cap it; see read_direction).
+double fit_tolerance(const KnotVector& stego, std::span<const double> stego_weights, int digits);
 
 /// The exact image of a 2-D rational pcurve c(t) under (u, v) → (gu(u), gv(v)) on the same
 /// parameter t: degree q when both maps are affine (poles mapped), else degree 2q, clamped on the

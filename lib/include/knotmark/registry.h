@@ -46,6 +46,14 @@ struct CoverMatch {
   std::size_t cover_primitives = 0;
 };
 
+/// A similarity-invariant key of a net: its kind, degrees and pole counts (a closed direction's
+/// repeated row left out, directions in canonical order). A suspect moved or rescaled as a whole
+/// keeps these while every fingerprint changes, so covers can still be ranked by shared keys.
+using StructureKey = std::int64_t;
+StructureKey structure_key(PrimitiveKind kind, int degree_u, std::size_t poles_u, int degree_v = 0,
+                           std::size_t poles_v = 0);
+StructureKey structure_key(const PrimitiveRecord& primitive);
+
 class Registry {
  public:
   /// Opens or creates the registry file. Errors: io_error.
@@ -61,6 +69,10 @@ class Registry {
 
   /// Covers ranked by how many of the suspect's primitive fingerprints they hold.
   Result<std::vector<CoverMatch>> find_covers(std::span<const Fingerprint> suspect, std::size_t limit = 3);
+  /// Covers ranked by how many of the suspect's structure keys they hold (each key counted as
+  /// often as both sides have it): the fallback when no fingerprint is shared.
+  Result<std::vector<CoverMatch>> find_covers_by_structure(std::span<const StructureKey> suspect,
+                                                           std::size_t limit = 3);
   /// Errors: invalid_argument for an unknown id, parse_error for a damaged row.
   Result<CoverEntry> cover(std::int64_t id);
   /// The marks issued from a cover under a key, newest first.

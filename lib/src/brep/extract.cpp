@@ -49,7 +49,7 @@ Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS
       int best_rank = 0;
       Errc last_error = Errc::invalid_argument;
       for (std::uint8_t o : m->stego_orientations) {
-        auto r = brep::read_direction(pr, slot_direction(slot), nets, m->stego_index, o);
+        auto r = brep::read_direction(pr, slot_direction(slot), nets, m->stego_index, o, code);
         if (!r) { last_error = r.error().code; continue; }
         const int rank = (code.symbol(r->fit.offset_rel) ? 2 : 0) + (o == pr.orientation ? 1 : 0);
         if (!best || rank > best_rank || (rank == best_rank && r->fit.residual < best->fit.residual)) {

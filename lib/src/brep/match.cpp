@@ -1,10 +1,18 @@
 // Matching a suspect's primitives to a record by control net, and reading one direction's map.
+//
+// Three passes: exact fingerprints; then sample poles within a tolerance (a coordinate that fell
+// on the other side of a quantization boundary); then, for what is still unmatched, registration:
+// a similarity (rotation, uniform scale, translation: a model moved and converted mm → inch)
+// estimated from pairs of nets of the same structure, verified on the anchors of all primitives,
+// and the sample-pole pass repeated in the registered frame. Knots and weights, which carry the
+// mark, are untouched by a similarity, so reading works unchanged once the nets are paired.
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 
 #include "brep/model.h"
+#include "brep/similarity.h"
 
 namespace knotmark::brep {
 namespace {
@@ -12,12 +20,29 @@ namespace {
 /// Tolerant fallback: sample poles may differ by this fraction of the model size (a re-export with
 /// 12 significant digits moves poles by ~1e-12; a unit conversion by a few ulps).
 constexpr double match_tolerance_rel = 1e-7;
+/// A registration hypothesis (from one pair of nets) is checked on anchors with this looser
+/// tolerance, since a small net's eight sample poles fix the rotation less precisely than the
+/// whole model does; the inliers then refit it, and the final pass uses match_tolerance_rel.
+constexpr double registration_check_rel = 1e-5;
+/// A hypothesis must put at least this many cover anchors onto suspect anchors: a chance
+/// alignment of three anchors within 1e-5 of the model size by a wrong similarity is negligible.
+constexpr std::size_t min_registration_inliers = 3;
+/// Work bounds: how many rare cover primitives seed hypotheses, how many suspect nets each, and
+/// how many registration rounds (an assembly flattened by IGES moves each instance separately).
+constexpr std::size_t seed_primitives = 8;
+constexpr std::size_t seed_candidates = 12;
+constexpr int registration_rounds = 8;
+/// The largest fit residual accepted, as a fraction of one bin of the offset code: a residual of
+/// 1/16 bin leaves the offset, hence the symbol, decided by its bin; the code corrects the few
+/// that fall across a bin edge (measured: docs/ROBUSTNESS.md, round8).
+constexpr double fit_tolerance_bin_fraction = 1.0 / 16.0;
 
-double max_distance(const std::vector<std::array<double, 3>>& a, const std::vector<std::array<double, 3>>& b) {
+double distance(const Point3& a, const Point3& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
+
+double max_distance(const std::vector<Point3>& a, const std::vector<Point3>& b) {
   if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
   double d = 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    d = std::max(d, std::hypot(a[i][0] - b[i][0], a[i][1] - b[i][1], a[i][2] - b[i][2]));
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, distance(a[i], b[i]));
   return d;
 }
 
@@ -35,6 +60,202 @@ bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t
   const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count() - std::size_t(r.repeated_u)},
       rb{r.v.degree, r.v.pole_count() - std::size_t(r.repeated_v)};
   return (a == ra && b == rb) || (a == rb && b == ra);
+}
+
+unsigned symmetry_bits(PrimitiveKind kind, unsigned k) {
+  return kind == PrimitiveKind::surface ? k : (k == 0 ? 0u : 2u);
+}
+
+/// The suspect's nets with their sample poles under every symmetry, computed once.
+struct SuspectNets {
+  const StegoNets& nets;
+  std::vector<std::vector<std::vector<Point3>>> samples;  // [net][symmetry k]
+  std::size_t size() const { return samples.size(); }
+  bool is_surface(std::size_t i) const { return i < nets.surfaces.size(); }
+};
+
+SuspectNets suspect_of(const StegoNets& nets) {
+  SuspectNets s{nets, {}};
+  const std::size_t n = nets.surfaces.size() + nets.curves.size();
+  s.samples.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool surface = s.is_surface(i);
+    for (unsigned k = 0; k < (surface ? 8u : 2u); ++k)
+      s.samples[i].push_back(surface ? samples_under(*nets.surfaces[i], k)
+                                     : samples_under(*nets.curves[i - nets.surfaces.size()], symmetry_bits(PrimitiveKind::curve, k)));
+  }
+  return s;
+}
+
+/// The sample-pole pass, with the suspect seen through `to_cover` (suspect frame → cover frame).
+/// Among nets whose samples agree within `tol` in some orientation, the nearest anchor decides
+/// (several nets can share corner and mid-edge poles); when two nets are equally near, the
+/// primitive stays unmatched rather than guessed (a guess that swaps two slots costs two errors
+/// where an erasure costs one). Returns how many primitives it matched.
+std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect, const Similarity& to_cover, double tol,
+                          std::vector<bool>& used, std::vector<std::optional<Match>>& out) {
+  std::size_t matched = 0;
+  std::vector<std::vector<std::vector<Point3>>> moved(suspect.size());
+  std::vector<Point3> anchors(suspect.size());
+  for (std::size_t i = 0; i < suspect.size(); ++i) {
+    if (used[i]) continue;
+    anchors[i] = to_cover.apply(suspect.nets.anchors[i]);
+    for (const auto& set : suspect.samples[i]) {
+      moved[i].emplace_back();
+      for (const Point3& p : set) moved[i].back().push_back(to_cover.apply(p));
+    }
+  }
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
+    if (out[p]) continue;
+    const PrimitiveRecord& r = record.primitives[p];
+    struct Candidate {
+      std::size_t net;
+      unsigned bits;
+      double anchor_d, sample_d;
+    };
+    std::optional<Candidate> best, runner_up;
+    for (std::size_t i = 0; i < suspect.size(); ++i) {
+      if (used[i] || !same_structure(r, suspect.nets, i)) continue;
+      std::optional<Candidate> c;
+      for (unsigned k = 0; k < moved[i].size(); ++k) {
+        const double d = max_distance(moved[i][k], r.sample_poles);
+        if (d <= tol && (!c || d < c->sample_d)) c = Candidate{i, symmetry_bits(r.kind, k), 0.0, d};
+      }
+      if (!c) continue;
+      c->anchor_d = distance(anchors[i], r.anchor);
+      auto better = [](const Candidate& a, const Candidate& b) {
+        return a.anchor_d < b.anchor_d || (a.anchor_d == b.anchor_d && a.sample_d < b.sample_d);
+      };
+      if (!best || better(*c, *best)) {
+        runner_up = best;
+        best = c;
+      } else if (!runner_up || better(*c, *runner_up)) {
+        runner_up = c;
+      }
+    }
+    if (!best) continue;
+    if (runner_up && runner_up->anchor_d - best->anchor_d <= tol) continue;  // ambiguous
+    used[best->net] = true;
+    out[p] = Match{best->net, {std::uint8_t(best->bits)}, false};
+    ++matched;
+  }
+  return matched;
+}
+
+/// SuspectNets anchors sorted by x, for counting cover anchors that land on one.
+struct AnchorIndex {
+  std::vector<std::pair<double, std::size_t>> by_x;
+  const std::vector<Point3>* anchors = nullptr;
+
+  /// The nearest unused suspect anchor within tol of `a`, if any.
+  std::optional<std::size_t> near(const Point3& a, double tol, const std::vector<bool>& used) const {
+    auto it = std::lower_bound(by_x.begin(), by_x.end(), std::pair<double, std::size_t>{a[0] - tol, 0});
+    std::optional<std::size_t> found;
+    double best = tol;
+    for (; it != by_x.end() && it->first <= a[0] + tol; ++it) {
+      if (used[it->second]) continue;
+      const double d = distance((*anchors)[it->second], a);
+      if (d <= best) { best = d; found = it->second; }
+    }
+    return found;
+  }
+};
+
+/// Cover anchors of the unmatched primitives put by `to_suspect` onto unused suspect anchors of a
+/// net of the same structure, in primitive order.
+struct Inliers {
+  std::vector<Point3> cover, suspect;
+  std::vector<std::size_t> nets;  ///< the suspect net of each pair
+};
+Inliers inliers(const CoverRecord& record, const SuspectNets& suspect, const AnchorIndex& index,
+                const Similarity& to_suspect, double tol, const std::vector<std::optional<Match>>& out,
+                const std::vector<bool>& used) {
+  Inliers pairs;
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
+    if (out[p]) continue;
+    auto i = index.near(to_suspect.apply(record.primitives[p].anchor), tol, used);
+    if (!i || !same_structure(record.primitives[p], suspect.nets, *i)) continue;
+    pairs.cover.push_back(record.primitives[p].anchor);
+    pairs.suspect.push_back(suspect.nets.anchors[*i]);
+    pairs.nets.push_back(*i);
+  }
+  return pairs;
+}
+
+/// Pairs whose suspect nets come in the other order than their cover primitives.
+std::size_t inversions(const std::vector<std::size_t>& nets) {
+  std::size_t count = 0;
+  for (std::size_t a = 0; a < nets.size(); ++a)
+    for (std::size_t b = a + 1; b < nets.size(); ++b) count += nets[a] > nets[b];
+  return count;
+}
+
+/// A similarity cover frame → suspect frame that explains the most unmatched primitives, seeded by
+/// the rarest net structures (fewest same-structure candidates) and refitted on its inliers.
+/// A symmetric part has several that explain all of them equally well (its symmetries composed
+/// with the true motion), and geometry cannot tell them apart: among those, the one that keeps the
+/// primitives in the order the suspect lists its nets is taken (a writer keeps the traversal order;
+/// if that guess is wrong, slots read other slots' symbols and the MAC rejects the mark: no valid
+/// mark, never a wrong payload).
+std::optional<Similarity> register_suspect(const CoverRecord& record, const SuspectNets& suspect,
+                                           const std::vector<bool>& used,
+                                           const std::vector<std::optional<Match>>& out) {
+  struct Seed {
+    std::size_t primitive;
+    std::vector<std::size_t> nets;
+  };
+  std::vector<Seed> seeds;
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
+    if (out[p] || record.primitives[p].sample_poles.size() < 3) continue;
+    Seed s{p, {}};
+    for (std::size_t i = 0; i < suspect.size(); ++i)
+      if (!used[i] && same_structure(record.primitives[p], suspect.nets, i)) s.nets.push_back(i);
+    if (!s.nets.empty()) seeds.push_back(std::move(s));
+  }
+  // Rarest structure first; among equals, surfaces (eight samples spread over two directions).
+  std::stable_sort(seeds.begin(), seeds.end(), [&](const Seed& a, const Seed& b) {
+    const bool sa = record.primitives[a.primitive].kind == PrimitiveKind::surface;
+    const bool sb = record.primitives[b.primitive].kind == PrimitiveKind::surface;
+    return a.nets.size() != b.nets.size() ? a.nets.size() < b.nets.size() : sa > sb;
+  });
+  AnchorIndex index;
+  index.anchors = &suspect.nets.anchors;
+  for (std::size_t i = 0; i < suspect.size(); ++i) index.by_x.push_back({suspect.nets.anchors[i][0], i});
+  std::sort(index.by_x.begin(), index.by_x.end());
+
+  const double size = record.model_size > 0 ? record.model_size : 1.0;
+  std::optional<Similarity> best;
+  std::size_t best_count = min_registration_inliers - 1, best_inversions = 0;
+  std::size_t tried = 0;
+  for (const Seed& seed : seeds) {
+    if (tried++ >= seed_primitives) break;
+    const PrimitiveRecord& r = record.primitives[seed.primitive];
+    for (std::size_t c = 0; c < seed.nets.size() && c < seed_candidates; ++c) {
+      for (const auto& samples : suspect.samples[seed.nets[c]]) {
+        auto t = fit_similarity(r.sample_poles, samples);
+        if (!t || !(t->scale > 0) || !std::isfinite(t->scale)) continue;
+        const double tol = registration_check_rel * size * t->scale;
+        if (max_deviation(*t, r.sample_poles, samples) > tol) continue;
+        Inliers pairs = inliers(record, suspect, index, *t, tol, out, used);
+        if (pairs.cover.size() < min_registration_inliers) continue;
+        // Refit on every inlier anchor (spread over the model: a far better lever than one net).
+        auto refined = fit_similarity(pairs.cover, pairs.suspect);
+        if (refined && refined->scale > 0) {
+          Inliers again = inliers(record, suspect, index, *refined, match_tolerance_rel * size * refined->scale, out, used);
+          if (again.cover.size() >= pairs.cover.size()) { t = refined; pairs = std::move(again); }
+        }
+        const std::size_t count = pairs.cover.size();
+        if (count < best_count) continue;
+        const std::size_t inv = inversions(pairs.nets);
+        if (count > best_count || inv < best_inversions) {
+          best_count = count;
+          best_inversions = inv;
+          best = t;
+        }
+      }
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -58,9 +279,7 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
     double best_d = std::numeric_limits<double>::infinity();
     for (auto it = lo; it != hi; ++it) {
       if (used[it->second]) continue;
-      const auto& a = nets.anchors[it->second];
-      const auto& b = record.primitives[p].anchor;
-      const double d = std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+      const double d = distance(nets.anchors[it->second], record.primitives[p].anchor);
       if (d < best_d) { best_d = d; best = it->second; }
     }
     if (best) {
@@ -68,36 +287,21 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
       out[p] = Match{*best, prints[*best].orientations, true};
     }
   }
+  auto unmatched = [&] { return std::size_t(std::count(out.begin(), out.end(), std::nullopt)); };
+  if (unmatched() == 0) return out;
+  const SuspectNets suspect = suspect_of(nets);
   const double tol = match_tolerance_rel * (record.model_size > 0 ? record.model_size : 1.0);
-  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
-    if (out[p]) continue;
-    const PrimitiveRecord& r = record.primitives[p];
-    double best = tol;
-    std::optional<Match> found;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (used[i] || !same_structure(r, nets, i)) continue;
-      const unsigned count = r.kind == PrimitiveKind::surface ? 8u : 2u;
-      for (unsigned k = 0; k < count; ++k) {
-        const unsigned bits = r.kind == PrimitiveKind::surface ? k : (k == 0 ? 0u : 2u);
-        const auto samples = i < nets.surfaces.size() ? samples_under(*nets.surfaces[i], bits)
-                                                      : samples_under(*nets.curves[i - nets.surfaces.size()], bits);
-        const double d = max_distance(samples, r.sample_poles);
-        if (d <= best) {
-          best = d;
-          found = Match{i, {std::uint8_t(bits)}, false};
-        }
-      }
-    }
-    if (found) {
-      used[found->stego_index] = true;
-      out[p] = found;
-    }
+  tolerant_pass(record, suspect, Similarity{}, tol, used, out);
+  for (int round = 0; round < registration_rounds && unmatched() >= min_registration_inliers; ++round) {
+    auto to_suspect = register_suspect(record, suspect, used, out);
+    if (!to_suspect) break;
+    if (tolerant_pass(record, suspect, to_suspect->inverse(), tol, used, out) == 0) break;
   }
   return out;
 }
 
 Result<DirectionReading> read_direction(const PrimitiveRecord& cover, Direction dir, const StegoNets& nets,
-                                        std::size_t index, std::uint8_t orientation) {
+                                        std::size_t index, std::uint8_t orientation, const OffsetCode& code) {
   DirectionReading r;
   r.where = match_direction(cover.kind, cover.orientation, orientation, dir);
   KnotVector stego;
@@ -126,7 +330,14 @@ Result<DirectionReading> read_direction(const PrimitiveRecord& cover, Direction 
     return fail(Errc::invalid_argument, "read: different pole grid");
   auto ratios = direction_ratios(cover_weights, layout, dir);
   if (!ratios) return fail(ratios.error().code, ratios.error().message);
-  auto fit = fit_map(cover_dir, stego, *ratios);
+  // The residual tolerance follows the precision the suspect's file carries (a file rounded to 8
+  // digits cannot fit to 1e-9), capped well inside one bin of the code so that a reading that
+  // passes still decides its symbol: beyond the cap the data cannot carry the mark.
+  std::vector<double> carried(stego.knots);
+  carried.insert(carried.end(), stego_weights.w.begin(), stego_weights.w.end());
+  const double tolerance =
+      std::min(fit_tolerance(stego, stego_weights.w, carried_digits(carried)), fit_tolerance_bin_fraction * code.bin_width());
+  auto fit = fit_map(cover_dir, stego, *ratios, std::max(tolerance, default_fit_tolerance));
   if (!fit) return fail(fit.error().code, fit.error().message);
   r.fit = *fit;
   return r;

@@ -125,8 +125,11 @@ struct DirectionReading {
 };
 /// Errors: too_few_knots / invalid_argument for a different knot structure (an "unmatched"
 /// primitive), not_mobius_image, and the other fit_map errors.
+/// The fit tolerance follows the precision the stego's knots and weights carry (fit_tolerance),
+/// capped at a fraction of one bin of `code`.
 Result<DirectionReading> read_direction(const PrimitiveRecord& cover, Direction dir, const StegoNets& nets,
-                                        std::size_t stego_index, std::uint8_t stego_orientation);
+                                        std::size_t stego_index, std::uint8_t stego_orientation,
+                                        const OffsetCode& code = {});
 /// The stego parameter of a cover-direction parameter s = g(u) given by a reading (undoes the
 /// renormalisation and reversal that fit_map ignores).
 double stego_parameter(const DirectionReading& r, const KnotVector& cover_direction, double s);

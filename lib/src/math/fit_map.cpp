@@ -13,6 +13,7 @@
 // on all residuals (knots in units of the domain length, weights as log ratios).
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -185,6 +186,40 @@ Result<MapFit> fit_map(const KnotVector& cover, const KnotVector& stego,
   fit.offset_rel = k * t_ref * (1.0 - t_ref) / (1.0 + k * t_ref);
   fit.residual = residual;
   return fit;
+}
+
+}  // namespace knotmark
+
+namespace knotmark {
+
+int carried_digits(std::span<const double> values) {
+  int most = 1;
+  char text[64];
+  for (double x : values) {
+    if (!std::isfinite(x) || x == 0.0) continue;
+    // Shortest round-trip form (std::to_chars): its mantissa digits are what the value carries.
+    const auto r = std::to_chars(text, text + sizeof text, x, std::chars_format::scientific);
+    int digits = 0;
+    for (const char* c = text; c != r.ptr && *c != 'e'; ++c) digits += (*c >= '0' && *c <= '9');
+    most = std::max(most, digits);
+  }
+  return std::min(most, 17);
+}
+
+double fit_tolerance(const KnotVector& stego, std::span<const double> stego_weights, int digits) {
+  // Half a unit in the last of `digits` significant digits of x.
+  auto half_ulp = [digits](double x) {
+    return x == 0.0 ? 0.0 : 0.5 * std::pow(10.0, std::floor(std::log10(std::abs(x))) - double(digits - 1));
+  };
+  const double length = stego.domain().length();
+  double noise = 0.0;
+  if (length > 0)
+    for (double u : stego.knots) noise = std::max(noise, half_ulp(u) / length);
+  for (double w : stego_weights)
+    if (w > 0) noise = std::max(noise, half_ulp(w) / w);  // d log w = dw / w
+  // A least-squares residual is at most the data's error, and a Möbius fit of knots and weights
+  // propagates each error with a factor near one: twice the largest error is a safe bound.
+  return std::max(default_fit_tolerance, 2.0 * noise);
 }
 
 }  // namespace knotmark

@@ -5,8 +5,26 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <map>
 
 namespace knotmark {
+
+StructureKey structure_key(PrimitiveKind kind, int degree_u, std::size_t poles_u, int degree_v, std::size_t poles_v) {
+  // Directions in canonical order (a net may be seen with u and v exchanged); 16 bits a field.
+  std::pair<std::uint64_t, std::uint64_t> a{std::uint64_t(degree_u), poles_u}, b{std::uint64_t(degree_v), poles_v};
+  if (kind == PrimitiveKind::surface && b < a) std::swap(a, b);
+  const std::uint64_t field = 0xffff;
+  const std::uint64_t key = (std::uint64_t(kind == PrimitiveKind::curve) << 62) | ((a.first & 0xff) << 48) |
+                            ((a.second & field) << 32) | ((b.first & 0xff) << 16) | (b.second & field);
+  return StructureKey(key);
+}
+
+StructureKey structure_key(const PrimitiveRecord& p) {
+  if (p.kind == PrimitiveKind::curve) return structure_key(p.kind, p.u.degree, p.u.pole_count());
+  return structure_key(p.kind, p.u.degree, p.u.pole_count() - std::size_t(p.repeated_u), p.v.degree,
+                       p.v.pole_count() - std::size_t(p.repeated_v));
+}
+
 namespace {
 
 // Several batch workers may write at once; each waits this long for the lock before failing.
@@ -29,6 +47,12 @@ CREATE TABLE IF NOT EXISTS cover_primitives (
   fingerprint BLOB NOT NULL
 );
 CREATE INDEX IF NOT EXISTS cover_primitives_by_fingerprint ON cover_primitives(fingerprint);
+CREATE TABLE IF NOT EXISTS cover_structures (
+  cover_id    INTEGER NOT NULL REFERENCES covers(id),
+  structure   INTEGER NOT NULL,
+  count       INTEGER NOT NULL
+);
+CREATE INDEX IF NOT EXISTS cover_structures_by_key ON cover_structures(structure);
 CREATE TABLE IF NOT EXISTS marks (
   id          INTEGER PRIMARY KEY,
   cover_id    INTEGER NOT NULL REFERENCES covers(id),
@@ -61,6 +85,19 @@ Unexpected db_error(const char* what, const std::exception& e) {
   return fail(Errc::io_error, std::string("registry: ") + what + ": " + e.what());
 }
 
+void add_structures(SQLite::Database& db, std::int64_t cover_id, const CoverRecord& record) {
+  std::map<StructureKey, std::int64_t> counts;
+  for (const PrimitiveRecord& p : record.primitives) ++counts[structure_key(p)];
+  SQLite::Statement insert(db, "INSERT INTO cover_structures (cover_id, structure, count) VALUES (?, ?, ?)");
+  for (const auto& [key, count] : counts) {
+    insert.bind(1, cover_id);
+    insert.bind(2, key);
+    insert.bind(3, count);
+    insert.exec();
+    insert.reset();
+  }
+}
+
 }  // namespace
 
 struct Registry::Impl {
@@ -81,6 +118,13 @@ Result<Registry> Registry::open(const std::filesystem::path& path) {
     impl->db.exec("PRAGMA foreign_keys=ON");
     SQLite::Transaction transaction(impl->db, SQLite::TransactionBehavior::IMMEDIATE);
     impl->db.exec(schema_sql);
+    // A registry written before cover_structures existed: fill it from the stored records.
+    SQLite::Statement missing(impl->db,
+        "SELECT id, record FROM covers WHERE id NOT IN (SELECT cover_id FROM cover_structures)");
+    while (missing.executeStep()) {
+      auto record = deserialize_record(blob(missing.getColumn(1)));
+      if (record) add_structures(impl->db, missing.getColumn(0).getInt64(), *record);
+    }
     transaction.commit();
     return Registry(std::move(impl));
   } catch (const std::exception& e) {
@@ -115,6 +159,7 @@ Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const s
       primitive.exec();
       primitive.reset();
     }
+    add_structures(impl_->db, id, record);
     transaction.commit();
     return id;
   } catch (const std::exception& e) {
@@ -168,6 +213,36 @@ Result<std::vector<CoverMatch>> Registry::find_covers(std::span<const Fingerprin
     return matches;
   } catch (const std::exception& e) {
     return db_error("looking up covers", e);
+  }
+}
+
+Result<std::vector<CoverMatch>> Registry::find_covers_by_structure(std::span<const StructureKey> suspect,
+                                                                   std::size_t limit) {
+  try {
+    std::map<StructureKey, std::int64_t> counts;
+    for (StructureKey k : suspect) ++counts[k];
+    impl_->db.exec("CREATE TEMP TABLE IF NOT EXISTS suspect_structures (structure INTEGER PRIMARY KEY, count INTEGER)");
+    impl_->db.exec("DELETE FROM temp.suspect_structures");
+    SQLite::Statement add(impl_->db, "INSERT INTO temp.suspect_structures VALUES (?, ?)");
+    for (const auto& [key, count] : counts) {
+      add.bind(1, key);
+      add.bind(2, count);
+      add.exec();
+      add.reset();
+    }
+    SQLite::Statement query(impl_->db,
+        "SELECT c.cover_id, SUM(MIN(c.count, s.count)) AS shared, "
+        "  (SELECT SUM(count) FROM cover_structures q WHERE q.cover_id = c.cover_id) AS total "
+        "FROM cover_structures c JOIN temp.suspect_structures s ON s.structure = c.structure "
+        "GROUP BY c.cover_id ORDER BY shared DESC, total ASC, c.cover_id ASC LIMIT ?");
+    query.bind(1, static_cast<std::int64_t>(limit));
+    std::vector<CoverMatch> matches;
+    while (query.executeStep())
+      matches.push_back({query.getColumn(0).getInt64(), std::size_t(query.getColumn(1).getInt64()),
+                         std::size_t(query.getColumn(2).getInt64())});
+    return matches;
+  } catch (const std::exception& e) {
+    return db_error("looking up covers by structure", e);
   }
 }
 

@@ -20,6 +20,7 @@
 #include "brep/occt_guard.h"
 #include "knotmark/brep.h"
 #include "knotmark/knotmark.h"
+#include "knotmark/registry.h"
 #include "step/atomic_file.h"
 #include "step/mark_text.h"
 #include "step/occt_reader.h"
@@ -346,6 +347,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
 struct Suspect::Impl {
   step::ReadModel read;
   std::vector<Fingerprint> fingerprints;
+  std::vector<StructureKey> structures;
   std::string hash;
 };
 
@@ -354,6 +356,7 @@ Suspect::Suspect(Suspect&&) noexcept = default;
 Suspect& Suspect::operator=(Suspect&&) noexcept = default;
 Suspect::~Suspect() = default;
 const std::vector<Fingerprint>& Suspect::fingerprints() const noexcept { return impl_->fingerprints; }
+const std::vector<std::int64_t>& Suspect::structure_keys() const noexcept { return impl_->structures; }
 const std::string& Suspect::hash() const noexcept { return impl_->hash; }
 
 struct SuspectAccess {
@@ -373,6 +376,13 @@ Result<Suspect> Suspect::read(const fs::path& path) {
     const double size = brep::model_size(impl->read.shape);
     for (const auto& s : nets.surfaces) impl->fingerprints.push_back(brep::print_surface(*s, size).fingerprint);
     for (const auto& c : nets.curves) impl->fingerprints.push_back(brep::print_curve(*c, size).fingerprint);
+    for (const auto& s : nets.surfaces) {
+      const brep::RepeatedRows r = brep::repeated_rows(*s);
+      impl->structures.push_back(structure_key(PrimitiveKind::surface, s->UDegree(), std::size_t(s->NbUPoles() - int(r.u)),
+                                               s->VDegree(), std::size_t(s->NbVPoles() - int(r.v))));
+    }
+    for (const auto& c : nets.curves)
+      impl->structures.push_back(structure_key(PrimitiveKind::curve, c->Degree(), std::size_t(c->NbPoles())));
     return Suspect(std::move(impl));
   });
 }
