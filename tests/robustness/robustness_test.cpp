@@ -9,11 +9,14 @@
 
 #include <cstdlib>
 #include <memory>
+#include <random>
 #include <set>
 
 #include <unistd.h>
 
 #include "attacks.h"
+#include "brep/similarity.h"
+#include "knotmark/registry.h"
 #include "step/part21.h"
 #include "trial.h"
 
@@ -92,23 +95,64 @@ void expect_no_valid_mark(const Outcome& o) {
 TEST(RobustnessSample, SurvivesRenumbering) { expect_survives("sample", "renumber", 0.0); }
 TEST(RobustnessSample, SurvivesOrderReversal) { expect_survives("sample", "reverse", 0.0); }
 TEST(RobustnessSample, Survives17DigitReexport) { expect_survives("sample", "reexport17", 0.0); }
-// 10-digit rounding costs a few slots (fit_map's residual tolerance 1e-9 rejects some directions
-// as "not a Möbius image", measured 6 of 60), well within the code's quarter of the slots.
-TEST(RobustnessSample, Survives10DigitRounding) { expect_survives("sample", "round10", 0.25); }
+// Rounding: fit_map's tolerance follows the digits the file carries (fit_tolerance), so 10 and 8
+// digits still read; the looser fit must not let a wrong payload through.
+TEST(RobustnessSample, Survives10DigitRounding) { expect_survives("sample", "round10", 0.0); }
+TEST(RobustnessSample, Survives8DigitRounding) { expect_survives("sample", "round8", 0.25); }
 TEST(RobustnessSample, SurvivesNewAssembly) { expect_survives("sample", "assembly", 0.0); }
+// Given a marked duct, When the whole model is rotated, moved and scaled mm -> inch, Then
+// registration (a similarity fitted to pairs of nets, match.cpp) pairs every net again and every
+// slot reads: knots and weights are untouched by a similarity.
+TEST(RobustnessSample, SurvivesSimilarity) { expect_survives("sample", "similarity", 0.0); }
 
-// The attacks measured to defeat the mark on the duct (docs/ROBUSTNESS.md: the similarity loses
-// every net match, 8 and 6 digits push knots past fit_map's residual tolerance) must defeat it
-// cleanly: no payload, never a wrong one. If one starts to survive, update the document.
-TEST(RobustnessSample, DefeatingAttacksGiveNoPayload) {
+// 6 digits move poles by ~5e-7 of a coordinate, beyond the sample-pole matching tolerance, and
+// knots beyond a sixteenth of a bin: it must still defeat the mark cleanly (no payload, never a
+// wrong one). If it starts to survive, update docs/ROBUSTNESS.md.
+TEST(RobustnessSample, SixDigitRoundingGivesNoWrongPayload) {
   const MarkedCover* mark = marked("sample");
   ASSERT_TRUE(mark);
-  for (const char* attack : {"similarity", "round8", "round6"}) {
-    const Outcome o = run_attack(*mark, attack, scratch());
-    ASSERT_TRUE(o.applied && o.readable) << attack << ": " << o.note;
-    EXPECT_GT(o.slot_error_rate(), 0.25) << attack << " no longer defeats the mark: " << to_tsv(o);
-    expect_no_valid_mark(o);
-  }
+  const Outcome o = run_attack(*mark, "round6", scratch());
+  ASSERT_TRUE(o.applied && o.readable) << o.note;
+  SCOPED_TRACE(to_tsv(o));
+  EXPECT_FALSE(o.wrong_payload);
+  if (!o.recovered) expect_no_valid_mark(o);
+}
+
+// Given a registry that knows the duct and another model, When the marked duct is moved and
+// rescaled (no fingerprint survives), Then the structure keys rank its cover first and the mark
+// reads from the registry's record alone.
+TEST(RobustnessSample, RegistryFindsTheCoverOfAMovedSuspect) {
+  const MarkedCover* mark = marked("sample");
+  ASSERT_TRUE(mark);
+  auto other = read_cover(generated_model("other.step", 5));
+  ASSERT_TRUE(other) << other.error().message;
+  const fs::path db = scratch() / "registry.db";
+  auto registry = Registry::open(db);
+  ASSERT_TRUE(registry) << registry.error().message;
+  ASSERT_TRUE(registry->add_cover(other->fingerprint, other->source_name, other->source_hash, other->record));
+  auto id = registry->add_cover(mark->cover.fingerprint, mark->cover.source_name, mark->cover.source_hash,
+                                mark->cover.record);
+  ASSERT_TRUE(id) << id.error().message;
+  const fs::path moved = scratch() / "moved-sample.step";
+  ASSERT_TRUE(find_attack("similarity")->apply({mark->marked, mark->original, 1}, moved));
+  auto suspect = Suspect::read(moved);
+  ASSERT_TRUE(suspect) << suspect.error().message;
+  auto by_print = registry->find_covers(suspect->fingerprints());
+  ASSERT_TRUE(by_print);
+  EXPECT_TRUE(by_print->empty()) << "a moved model shares no fingerprint";
+  auto by_structure = registry->find_covers_by_structure(suspect->structure_keys());
+  ASSERT_TRUE(by_structure) << by_structure.error().message;
+  ASSERT_FALSE(by_structure->empty());
+  EXPECT_EQ(by_structure->front().cover_id, *id);
+  EXPECT_EQ(by_structure->front().shared_primitives, mark->cover.record.primitives.size());
+  auto entry = registry->cover(by_structure->front().cover_id);
+  ASSERT_TRUE(entry) << entry.error().message;
+  const Cover cover{entry->record, entry->fingerprint, entry->source_name, entry->source_hash};
+  auto extraction = extract(*suspect, cover, trial_key(1));
+  ASSERT_TRUE(extraction) << extraction.error().message;
+  EXPECT_EQ(std::string(extraction->decoded.payload.begin(), extraction->decoded.payload.end()), trial_message);
+  auto wrong = extract(*suspect, cover, trial_key(2));
+  EXPECT_FALSE(wrong) << "another key finds no mark in the moved file either";
 }
 
 TEST(RobustnessSample, WrongKeyFindsNoMark) {
@@ -136,7 +180,8 @@ TEST(RobustnessSample, AnotherCoverFindsNoMark) {
 }
 
 // One real file (an assembly of 9 products from Unigraphics), marked once for the whole test:
-// the transforms the mark must survive without losing a slot, and the wrong key.
+// the transforms the mark must survive without losing a slot (the similarity too: an assembly
+// of 9 products moved and rescaled as a whole is not survived: see the next test), and the wrong key.
 TEST(RobustnessCorpus, SurvivesIdsOrderAndExactReexportRejectsWrongKey) {
   const MarkedCover* mark = marked(corpus_cover);
   if (!mark) GTEST_SKIP() << corpus_cover << " not available";
@@ -145,6 +190,22 @@ TEST(RobustnessCorpus, SurvivesIdsOrderAndExactReexportRejectsWrongKey) {
     expect_survives(corpus_cover, attack, 0.0);
   }
   expect_no_valid_mark(run_control(*mark, "wrong_key"));
+}
+
+// A single part moved and rescaled mm -> inch reads again (registration, match.cpp). Parts with
+// symmetries (occt__trj2_io1: many rotations map it onto itself) and assemblies of symmetric
+// instances are ambiguous to geometry: they may give no valid mark, but never a wrong payload.
+TEST(RobustnessCorpus, SurvivesSimilarityOfAPartAndNeverMisreadsASymmetricOne) {
+  expect_survives("occt__bug24595_281390.stp", "similarity", 0.25);
+  for (const char* cover : {"occt__trj2_io1-ca-214.stp", corpus_cover}) {
+    const MarkedCover* mark = marked(cover);
+    if (!mark) continue;
+    const Outcome o = run_attack(*mark, "similarity", scratch());
+    SCOPED_TRACE(to_tsv(o));
+    ASSERT_TRUE(o.applied && o.readable) << o.note;
+    EXPECT_FALSE(o.wrong_payload);
+    if (!o.recovered) expect_no_valid_mark(o);
+  }
 }
 
 // The text transforms themselves: a renumbered file is a valid file with ids exactly 1..N, and
@@ -171,6 +232,51 @@ TEST(RobustnessText, RoundingKeepsDigitsAndIntegers) {
   auto rounded = round_reals_text(text, 6);
   ASSERT_TRUE(rounded) << rounded.error().message;
   EXPECT_NE(rounded->find("1.23457E-01,-2.50000E-07,3,'1.23456789'"), std::string::npos) << *rounded;
+}
+
+// Horn's fit recovers a random similarity from exact point pairs, and refuses points on a line.
+TEST(RobustnessSimilarity, FitRecoversARandomSimilarity) {
+  const unsigned seed = 20261212;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    // A random rotation from a random unit quaternion.
+    double q[4] = {u(rng), u(rng), u(rng), u(rng)};
+    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (double& x : q) x /= n;
+    const auto [w, x, y, z] = q;
+    brep::Similarity truth;
+    truth.rotation = {{{w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                       {2 * (y * x + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)},
+                       {2 * (z * x - w * y), 2 * (z * y + w * x), w * w - x * x - y * y + z * z}}};
+    truth.scale = std::exp(3.0 * u(rng));
+    truth.shift = {100 * u(rng), 100 * u(rng), 100 * u(rng)};
+    std::vector<brep::Point3> from, to;
+    for (int k = 0; k < 8; ++k) {
+      from.push_back({50 * u(rng), 50 * u(rng), 50 * u(rng)});
+      to.push_back(truth.apply(from.back()));
+    }
+    auto fit = brep::fit_similarity(from, to);
+    ASSERT_TRUE(fit);
+    EXPECT_NEAR(fit->scale, truth.scale, 1e-12 * truth.scale);
+    EXPECT_LE(brep::max_deviation(*fit, from, to), 1e-9 * truth.scale * 50);
+    const auto back = fit->inverse();
+    EXPECT_LE(brep::max_deviation(back, to, from), 1e-9 * 50);
+  }
+  const std::vector<brep::Point3> line{{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}};
+  EXPECT_FALSE(brep::fit_similarity(line, line)) << "points on a line leave the rotation open";
+}
+
+// The digits a value set carries, as fit_tolerance sees them.
+TEST(RobustnessRounding, CarriedDigitsAndTolerance) {
+  EXPECT_EQ(carried_digits(std::vector<double>{0.0, 1.0, 0.5}), 1);
+  EXPECT_EQ(carried_digits(std::vector<double>{0.12345678, 3.0, 1.5e-3}), 8);
+  EXPECT_EQ(carried_digits(std::vector<double>{1.0 / 3.0}), 16);
+  const KnotVector k{3, {0.0, 0.5, 1.0}, {4, 1, 4}};
+  EXPECT_EQ(fit_tolerance(k, std::vector<double>{1, 1, 1, 1, 1}, 17), default_fit_tolerance);
+  EXPECT_NEAR(fit_tolerance(k, std::vector<double>{1, 1, 1, 1, 1}, 8), 2 * 0.5e-7, 1e-15)
+      << "weights near 1 with 8 digits: half a unit in the 8th digit is 5e-8, doubled";
 }
 
 }  // namespace

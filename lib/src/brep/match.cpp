@@ -29,7 +29,7 @@ constexpr double registration_check_rel = 1e-5;
 constexpr std::size_t min_registration_inliers = 3;
 /// Work bounds: how many rare cover primitives seed hypotheses, how many suspect nets each, and
 /// how many registration rounds (an assembly flattened by IGES moves each instance separately).
-constexpr std::size_t seed_primitives = 8;
+constexpr std::size_t seed_primitives = 32;
 constexpr std::size_t seed_candidates = 12;
 constexpr int registration_rounds = 8;
 /// The largest fit residual accepted, as a fraction of one bin of the offset code: a residual of
@@ -193,10 +193,10 @@ std::size_t inversions(const std::vector<std::size_t>& nets) {
 /// A similarity cover frame → suspect frame that explains the most unmatched primitives, seeded by
 /// the rarest net structures (fewest same-structure candidates) and refitted on its inliers.
 /// A symmetric part has several that explain all of them equally well (its symmetries composed
-/// with the true motion), and geometry cannot tell them apart: among those, the one that keeps the
-/// primitives in the order the suspect lists its nets is taken (a writer keeps the traversal order;
-/// if that guess is wrong, slots read other slots' symbols and the MAC rejects the mark: no valid
-/// mark, never a wrong payload).
+/// with the true motion), and geometry cannot tell them apart; among those, the one that keeps
+/// the primitives closest to the order in which the suspect lists its nets is taken. That is a
+/// guess: if it is wrong, slots read other slots' symbols and the MAC rejects the mark (no valid
+/// mark, never a wrong payload; measured in docs/ROBUSTNESS.md).
 std::optional<Similarity> register_suspect(const CoverRecord& record, const SuspectNets& suspect,
                                            const std::vector<bool>& used,
                                            const std::vector<std::optional<Match>>& out) {

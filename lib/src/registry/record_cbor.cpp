@@ -32,7 +32,13 @@ std::vector<std::uint8_t> serialize(const CoverRecord& record) {
                           {"wr", p.weights.rows},
                           {"wc", p.weights.cols},
                           {"w", p.weights.w},
-                          {"s", poles}});
+                          {"s", poles},
+                          // Optional (records written before them read as zero / false): the anchor
+                          // tells identical nets apart and registers a moved suspect; the repeated
+                          // rows set the pole counts a re-read net is compared with.
+                          {"a", {p.anchor[0], p.anchor[1], p.anchor[2]}},
+                          {"ru", p.repeated_u},
+                          {"rv", p.repeated_v}});
   }
   json slots = json::array();
   for (const SlotRecord& s : record.slots) slots.push_back({static_cast<int>(s.kind), s.primitive});
@@ -62,6 +68,9 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
       p.weights = {j.at("wr").get<std::size_t>(), j.at("wc").get<std::size_t>(),
                    j.at("w").get<std::vector<double>>()};
       for (const json& pole : j.at("s")) p.sample_poles.push_back(pole.get<std::array<double, 3>>());
+      if (j.contains("a")) p.anchor = j.at("a").get<std::array<double, 3>>();
+      if (j.contains("ru")) p.repeated_u = j.at("ru").get<bool>();
+      if (j.contains("rv")) p.repeated_v = j.at("rv").get<bool>();
       record.primitives.push_back(std::move(p));
     }
     for (const json& u : doc.at("unmarked")) {
