@@ -83,6 +83,7 @@ TEST_F(AtomicFile, NoOutputOnFailure) {
     ASSERT_FALSE(denied);
     EXPECT_EQ(denied.error().code, Errc::io_error);
     EXPECT_TRUE(fs::is_empty(locked));
+    fs::remove(locked);  // entries() below counts what the failed writes left
   }
   // A path through a plain file: no temporary can be made, the file stays as it was.
   write_plain(dir_ / "plain", "x");
