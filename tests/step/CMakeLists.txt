@@ -17,3 +17,9 @@ gtest_discover_tests(step_text_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "step.")
 
 # The file-level pipeline on every corpus file, one CTest entry per file.
 knotmark_test(step_pipeline_tests PREFIX "step." SOURCES pipeline_corpus_test.cpp LIBS knotmark::knotmark)
+
+# Per-face verdicts of compare_geometry on the generated sample (and one corpus file, skipped
+# without the corpus).
+knotmark_test(step_faces_tests PREFIX "step." SOURCES faces_test.cpp LIBS knotmark::knotmark)
+target_compile_definitions(step_faces_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
+add_dependencies(step_faces_tests knotmark_sample_model)

@@ -127,14 +127,45 @@ Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover
 Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key,
                            const MarkOptions& options = {});
 
-/// How a suspect's B-spline primitives compare with the cover's: the mark may only reparameterize.
+/// What became of one face of the cover in the suspect (docs/brep.md, "Face prints").
+enum class FaceVerdict : std::uint8_t {
+  identical,        ///< same surface, same parameterization, same boundary
+  reparameterized,  ///< the same point set under other parameters (the mark's Möbius maps)
+  modified,         ///< a face at the same place (same boundary, or same surface) that differs
+  missing,          ///< no face of the suspect there
+  added,            ///< a suspect face that the cover lacks
+};
+const char* to_string(FaceVerdict verdict) noexcept;  ///< "identical", "reparameterized", ...
+
+struct FaceComparison {
+  std::optional<std::size_t> cover_face;    ///< index into Cover::record.faces; empty: added
+  std::optional<std::size_t> suspect_face;  ///< the suspect's face in exploration order; empty: missing
+  SurfaceKind kind = SurfaceKind::other;    ///< the cover face's (the suspect face's when added)
+  FaceVerdict verdict = FaceVerdict::identical;
+  std::uint64_t cover_entity = 0, suspect_entity = 0;  ///< STEP #id of the face's surface (0: none)
+  std::string why;  ///< what differs, for a verdict other than identical
+};
+
+struct FaceCounts {
+  std::size_t identical = 0, reparameterized = 0, modified = 0, missing = 0, added = 0;
+  bool same() const noexcept { return modified == 0 && missing == 0 && added == 0; }
+};
+
+/// How a suspect's geometry compares with the cover's: the mark may only reparameterize.
 struct GeometryComparison {
+  // B-spline primitives (surfaces and edge curves) by control net:
   std::size_t identical = 0;        ///< same control net, same knots and weights
   std::size_t reparameterized = 0;  ///< same control net, knots and weights a Möbius image
   std::size_t modified = 0;         ///< same control net, knots or weights no Möbius map explains
   std::size_t missing = 0;          ///< a cover primitive the suspect lacks
   std::size_t added = 0;            ///< a suspect primitive the cover lacks
-  bool same_geometry() const noexcept { return modified == 0 && missing == 0 && added == 0; }
+  /// Every face, by face print; false when the cover record holds none (written before them).
+  bool faces_compared = false;
+  FaceCounts faces;
+  std::vector<FaceComparison> face_list;  ///< every cover face in record order, then the added ones
+  bool same_geometry() const noexcept {
+    return modified == 0 && missing == 0 && added == 0 && (!faces_compared || faces.same());
+  }
 };
 
 /// Errors: internal.

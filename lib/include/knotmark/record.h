@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "knotmark/math.h"
@@ -45,6 +46,38 @@ struct SlotRecord {
   std::size_t primitive = 0;  ///< index into CoverRecord::primitives
 };
 
+/// What kind of surface a face lies on (OCCT's GeomAbs_SurfaceType, after unwrapping trims).
+enum class SurfaceKind : std::uint8_t {
+  plane, cylinder, cone, sphere, torus, bspline, bezier, revolution, extrusion, offset, other
+};
+const char* to_string(SurfaceKind kind) noexcept;  ///< "plane", "cylinder", ..., "bspline", "other"
+
+/// A face of the cover, described independently of its parameterization and of entity order
+/// (exact rule: docs/brep.md, "Face prints"). Lengths are in quanta of 1e-9 of the model size,
+/// directions and angles in quanta of 1e-9.
+struct FacePrint {
+  SurfaceKind kind = SurfaceKind::other;
+  /// The surface as a point set, canonical: plane (normal, offset), cylinder (axis, foot, radius),
+  /// cone (apex, opening axis, half-angle), sphere (centre, radius), torus (centre, axis, radii);
+  /// B-spline and Bezier (degrees, pole counts, pole centroid, pole spread); others sample points.
+  std::vector<std::int64_t> surface;
+  Fingerprint net{};  ///< B-spline surfaces: the control-net fingerprint (else zero)
+  /// 64 bits of BLAKE2b over the data that fixes the parameterization as well (analytic: the whole
+  /// placement; B-spline: normalised knots and weights): equal prints with other parameters are a
+  /// reparameterization.
+  std::uint64_t parameters = 0;
+  /// The boundary: non-degenerate edges, vertices, then the quantized centroid (x, y, z) and RMS
+  /// spread of the vertex points (mark, re-read and re-order leave vertices where they are).
+  std::uint32_t edges = 0, vertices = 0;
+  std::array<std::int64_t, 4> vertex_moments{};
+  /// Assembly instances of this face (its located occurrences in the model); the print itself is
+  /// taken once, in the part's frame.
+  std::uint32_t instances = 1;
+  std::uint64_t entity = 0;  ///< STEP #id of the face's surface in the cover file (0: unknown)
+  /// Index into CoverRecord::primitives when the face's surface carries slots.
+  std::optional<std::uint32_t> primitive;
+};
+
 struct CoverRecord {
   std::vector<PrimitiveRecord> primitives;  ///< the markable primitives, in slot order of first use
   std::vector<SlotRecord> slots;            ///< in embedding order (docs/brep.md)
@@ -52,6 +85,9 @@ struct CoverRecord {
   /// Fingerprints of the cover's other B-spline nets (no slot), so that a verifier can tell a
   /// missing or added primitive among them too.
   std::vector<Fingerprint> unmarked_nets;
+  /// One print per face TShape, in exploration order; empty optional for records written before
+  /// face prints existed (record format 1): then verify gives no per-face verdicts.
+  std::optional<std::vector<FacePrint>> faces;
 };
 
 /// The direction of `slot` and its weight grid direction.

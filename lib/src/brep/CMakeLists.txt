@@ -6,6 +6,7 @@ target_sources(knotmark_knotmark PRIVATE
   nurbs_convert.cpp
   embed.cpp
   match.cpp
+  face_print.cpp
   extract.cpp
   check.cpp)
 # Fingerprints hash control nets with BLAKE2b (crypto_generichash).

@@ -1,6 +1,9 @@
 // CoverRecord <-> CBOR through nlohmann::json: compact, self-describing, and doubles stay exact.
 #include <nlohmann/json.hpp>
 
+#include <stdexcept>
+#include <string>
+
 #include "knotmark/registry.h"
 
 namespace knotmark {
@@ -8,13 +11,48 @@ namespace {
 
 using nlohmann::json;
 
-// Bumped when the layout changes; readers refuse versions they do not know.
-constexpr int record_format = 1;
+// Bumped when the layout changes; readers refuse versions they do not know. Format 2 adds the
+// face prints ("faces") and each primitive's anchor and repeated rows; a format 1 record still
+// loads, without them (verify then has no per-face verdicts).
+constexpr int record_format = 2;
+constexpr int oldest_readable_format = 1;
 
 json to_json(const KnotVector& k) { return {{"p", k.degree}, {"k", k.knots}, {"m", k.mults}}; }
 
 KnotVector knots_from(const json& j) {
   return {j.at("p").get<int>(), j.at("k").get<std::vector<double>>(), j.at("m").get<std::vector<int>>()};
+}
+
+// A face print as one positional array (registries hold many covers; keys would double its size):
+// [kind, surface, net (bytes, B-spline only, else null), parameters, edges, vertices,
+//  vertex moments, instances, entity, primitive (or null)].
+json to_json(const FacePrint& f) {
+  const bool has_net = f.kind == SurfaceKind::bspline;
+  return json::array({static_cast<int>(f.kind), f.surface,
+                      has_net ? json::binary(std::vector<std::uint8_t>(f.net.begin(), f.net.end())) : json(nullptr),
+                      f.parameters, f.edges, f.vertices, f.vertex_moments, f.instances, f.entity,
+                      f.primitive ? json(*f.primitive) : json(nullptr)});
+}
+
+FacePrint face_from(const json& j) {
+  FacePrint f;
+  const int kind = j.at(0).get<int>();
+  if (kind < 0 || kind > static_cast<int>(SurfaceKind::other)) throw std::out_of_range("unknown surface kind");
+  f.kind = static_cast<SurfaceKind>(kind);
+  f.surface = j.at(1).get<std::vector<std::int64_t>>();
+  if (!j.at(2).is_null()) {
+    const auto& net = j.at(2).get_binary();
+    if (net.size() != f.net.size()) throw std::out_of_range("bad face net fingerprint");
+    std::copy(net.begin(), net.end(), f.net.begin());
+  }
+  f.parameters = j.at(3).get<std::uint64_t>();
+  f.edges = j.at(4).get<std::uint32_t>();
+  f.vertices = j.at(5).get<std::uint32_t>();
+  f.vertex_moments = j.at(6).get<std::array<std::int64_t, 4>>();
+  f.instances = j.at(7).get<std::uint32_t>();
+  f.entity = j.at(8).get<std::uint64_t>();
+  if (!j.at(9).is_null()) f.primitive = j.at(9).get<std::uint32_t>();
+  return f;
 }
 
 }  // namespace
@@ -32,22 +70,30 @@ std::vector<std::uint8_t> serialize(const CoverRecord& record) {
                           {"wr", p.weights.rows},
                           {"wc", p.weights.cols},
                           {"w", p.weights.w},
-                          {"s", poles}});
+                          {"s", poles},
+                          {"a", p.anchor},
+                          {"r", int(p.repeated_u) | int(p.repeated_v) << 1}});
   }
   json slots = json::array();
   for (const SlotRecord& s : record.slots) slots.push_back({static_cast<int>(s.kind), s.primitive});
   json unmarked = json::array();
   for (const Fingerprint& f : record.unmarked_nets) unmarked.push_back(json::binary(std::vector<std::uint8_t>(f.begin(), f.end())));
-  const json doc = {{"format", record_format}, {"size", record.model_size},
-                    {"primitives", primitives}, {"slots", slots}, {"unmarked", unmarked}};
+  json doc = {{"format", record_format}, {"size", record.model_size},
+              {"primitives", primitives}, {"slots", slots}, {"unmarked", unmarked}};
+  if (record.faces) {
+    json faces = json::array();
+    for (const FacePrint& f : *record.faces) faces.push_back(to_json(f));
+    doc["faces"] = std::move(faces);
+  }
   return json::to_cbor(doc);
 }
 
 Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
   try {
     const json doc = json::from_cbor(bytes.begin(), bytes.end());
-    if (doc.at("format").get<int>() != record_format)
-      return fail(Errc::parse_error, "cover record: unknown format version");
+    const int format = doc.at("format").get<int>();
+    if (format < oldest_readable_format || format > record_format)
+      return fail(Errc::parse_error, "cover record: unknown format version " + std::to_string(format));
     CoverRecord record;
     record.model_size = doc.at("size").get<double>();
     for (const json& j : doc.at("primitives")) {
@@ -62,6 +108,13 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
       p.weights = {j.at("wr").get<std::size_t>(), j.at("wc").get<std::size_t>(),
                    j.at("w").get<std::vector<double>>()};
       for (const json& pole : j.at("s")) p.sample_poles.push_back(pole.get<std::array<double, 3>>());
+      // Format 1 lost these two (a registry-read primitive had no anchor and no repeated rows).
+      if (j.contains("a")) p.anchor = j.at("a").get<std::array<double, 3>>();
+      if (j.contains("r")) {
+        const int r = j.at("r").get<int>();
+        p.repeated_u = r & 1;
+        p.repeated_v = r & 2;
+      }
       record.primitives.push_back(std::move(p));
     }
     for (const json& u : doc.at("unmarked")) {
@@ -77,8 +130,19 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
         return fail(Errc::parse_error, "cover record: slot names a missing primitive");
       record.slots.push_back({static_cast<SlotKind>(s.at(0).get<int>()), primitive});
     }
+    if (format >= 2 && doc.contains("faces")) {
+      std::vector<FacePrint> faces;
+      for (const json& f : doc.at("faces")) {
+        faces.push_back(face_from(f));
+        if (faces.back().primitive && *faces.back().primitive >= record.primitives.size())
+          return fail(Errc::parse_error, "cover record: face names a missing primitive");
+      }
+      record.faces = std::move(faces);
+    }
     return record;
   } catch (const json::exception& e) {
+    return fail(Errc::parse_error, std::string("cover record: ") + e.what());
+  } catch (const std::out_of_range& e) {
     return fail(Errc::parse_error, std::string("cover record: ") + e.what());
   }
 }

@@ -92,9 +92,23 @@ Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const s
                                          const std::string& source_hash, const CoverRecord& record) {
   try {
     SQLite::Transaction transaction(impl_->db, SQLite::TransactionBehavior::IMMEDIATE);
-    SQLite::Statement find(impl_->db, "SELECT id FROM covers WHERE fingerprint = ?");
+    SQLite::Statement find(impl_->db, "SELECT id, record FROM covers WHERE fingerprint = ?");
     find.bind(1, fingerprint.data(), int(fingerprint.size()));
-    if (find.executeStep()) return find.getColumn(0).getInt64();
+    if (find.executeStep()) {
+      // A cover stored before face prints existed gets them now, so that verify can judge faces.
+      const std::int64_t id = find.getColumn(0).getInt64();
+      auto stored = deserialize_record(blob(find.getColumn(1)));
+      find.reset();
+      if (record.faces && stored && !stored->faces) {
+        const std::vector<std::uint8_t> bytes = serialize(record);
+        SQLite::Statement update(impl_->db, "UPDATE covers SET record = ? WHERE id = ?");
+        update.bind(1, bytes.data(), int(bytes.size()));
+        update.bind(2, id);
+        update.exec();
+        transaction.commit();
+      }
+      return id;
+    }
 
     const std::vector<std::uint8_t> bytes = serialize(record);
     SQLite::Statement insert(impl_->db,

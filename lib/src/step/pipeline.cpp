@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "brep/embed_model.h"
+#include "brep/face_print.h"
 #include "brep/model.h"
 #include "brep/occt_guard.h"
 #include "knotmark/brep.h"
@@ -128,6 +129,21 @@ void note_unmarked_nets(Loaded& l) {
   std::sort(record.unmarked_nets.begin(), record.unmarked_nets.end());
 }
 
+// One print per face TShape, with its surface's STEP #id and the primitive that carries its slots.
+void note_face_prints(Loaded& l) {
+  CoverRecord& record = l.model.survey.record;
+  std::map<const TopoDS_TShape*, std::uint32_t> primitive_of;
+  for (std::size_t i = 0; i < l.model.primitives.size(); ++i)
+    for (const TopoDS_Face& f : l.model.primitives[i].faces) primitive_of.emplace(f.TShape().get(), std::uint32_t(i));
+  std::vector<FacePrint> faces;
+  for (brep::PrintedFace& f : brep::print_faces(l.read.shape, record.model_size)) {
+    if (const int* id = l.read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
+    if (auto it = primitive_of.find(f.face.TShape().get()); it != primitive_of.end()) f.print.primitive = it->second;
+    faces.push_back(std::move(f.print));
+  }
+  record.faces = std::move(faces);
+}
+
 Result<Loaded> load(const fs::path& path, const OffsetCode& code, bool xde = false) {
   auto bytes = step::read_bytes(path);
   if (!bytes) return Unexpected(bytes.error());
@@ -143,6 +159,7 @@ Result<Loaded> load(const fs::path& path, const OffsetCode& code, bool xde = fal
     Loaded l{std::move(*file), std::move(refs), std::move(*read), std::move(*model), {}, std::move(hash)};
     keep_spliceable(l);
     note_unmarked_nets(l);
+    note_face_prints(l);
     return l;
   });
 }
@@ -358,6 +375,7 @@ const std::string& Suspect::hash() const noexcept { return impl_->hash; }
 
 struct SuspectAccess {
   static const TopoDS_Shape& shape(const Suspect& s) { return s.impl_->read.shape; }
+  static const step::ReadModel& read(const Suspect& s) { return s.impl_->read; }
 };
 
 Result<Suspect> Suspect::read(const fs::path& path) {
@@ -399,27 +417,121 @@ Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const Sec
   return Extraction{std::move(*decoded), std::move(*evidence)};
 }
 
+const char* to_string(FaceVerdict verdict) noexcept {
+  switch (verdict) {
+    case FaceVerdict::identical: return "identical";
+    case FaceVerdict::reparameterized: return "reparameterized";
+    case FaceVerdict::modified: return "modified";
+    case FaceVerdict::missing: return "missing";
+    case FaceVerdict::added: return "added";
+  }
+  return "modified";
+}
+
+namespace {
+
+/// A primitive is as good as its worst slot.
+enum class PrimitiveVerdict { identical, reparameterized, modified, missing };
+
+// The verdict of a face pair whose prints say "same point set, same boundary": the slots of its
+// surface decide identical or reparameterized when it has any, else its parameters' hash; then
+// the number of assembly instances must agree.
+void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std::vector<PrimitiveVerdict>& primitives,
+                     FaceComparison& out) {
+  if (cover.primitive && *cover.primitive < primitives.size()) {
+    switch (primitives[*cover.primitive]) {
+      case PrimitiveVerdict::identical: out.verdict = FaceVerdict::identical; break;
+      case PrimitiveVerdict::reparameterized: out.verdict = FaceVerdict::reparameterized; out.why = "Möbius reparameterization"; break;
+      case PrimitiveVerdict::modified:
+        out.verdict = FaceVerdict::modified;
+        out.why = "knots or weights that no Möbius map explains";
+        break;
+      case PrimitiveVerdict::missing:
+        out.verdict = FaceVerdict::modified;
+        out.why = "its control net is not in the suspect";
+        break;
+    }
+  } else if (cover.parameters == suspect.parameters) {
+    out.verdict = FaceVerdict::identical;
+  } else if (cover.kind == SurfaceKind::bspline || cover.kind == SurfaceKind::bezier) {
+    // No slot, so no recorded knots to fit a map to; the mark never touches such a surface.
+    out.verdict = FaceVerdict::modified;
+    out.why = "other knots or weights on a surface without slots";
+  } else {
+    out.verdict = FaceVerdict::reparameterized;
+    out.why = "other placement of the same surface";
+  }
+  if (cover.instances != suspect.instances) {
+    out.verdict = FaceVerdict::modified;
+    out.why = "assembly instances " + std::to_string(cover.instances) + " -> " + std::to_string(suspect.instances);
+  }
+}
+
+void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector<PrimitiveVerdict>& primitives,
+                   GeometryComparison& out) {
+  const std::vector<FacePrint>& cover_faces = *cover.record.faces;
+  const step::ReadModel& read = SuspectAccess::read(suspect);
+  std::vector<FacePrint> suspect_faces;
+  for (brep::PrintedFace& f : brep::print_faces(read.shape, cover.record.model_size)) {
+    if (const int* id = read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
+    suspect_faces.push_back(std::move(f.print));
+  }
+  out.faces_compared = true;
+  for (const brep::FacePair& pair : brep::match_faces(cover_faces, suspect_faces)) {
+    FaceComparison c;
+    c.cover_face = pair.cover;
+    c.suspect_face = pair.suspect;
+    const FacePrint* a = pair.cover ? &cover_faces[*pair.cover] : nullptr;
+    const FacePrint* b = pair.suspect ? &suspect_faces[*pair.suspect] : nullptr;
+    c.kind = a ? a->kind : b->kind;
+    c.cover_entity = a ? a->entity : 0;
+    c.suspect_entity = b ? b->entity : 0;
+    if (!b) {
+      c.verdict = FaceVerdict::missing;
+      c.why = "no face of the suspect there";
+    } else if (!a) {
+      c.verdict = FaceVerdict::added;
+      c.why = pair.why;
+    } else if (!pair.same) {
+      c.verdict = FaceVerdict::modified;
+      c.why = pair.why;
+    } else {
+      judge_same_face(*a, *b, primitives, c);
+    }
+    FaceCounts& n = out.faces;
+    switch (c.verdict) {
+      case FaceVerdict::identical: ++n.identical; break;
+      case FaceVerdict::reparameterized: ++n.reparameterized; break;
+      case FaceVerdict::modified: ++n.modified; break;
+      case FaceVerdict::missing: ++n.missing; break;
+      case FaceVerdict::added: ++n.added; break;
+    }
+    out.face_list.push_back(std::move(c));
+  }
+}
+
+}  // namespace
+
 Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover, const MarkOptions& options) {
   auto evidence = read_slots(suspect, cover, options);
   if (!evidence) return Unexpected(evidence.error());
-  // A primitive is as good as its worst slot.
-  enum Verdict { identical, reparameterized, modified, missing };
-  std::vector<Verdict> verdict(cover.record.primitives.size(), identical);
+  using Verdict = PrimitiveVerdict;
+  std::vector<Verdict> verdict(cover.record.primitives.size(), Verdict::identical);
   for (std::size_t k = 0; k < evidence->size(); ++k) {
     const SlotEvidence& e = (*evidence)[k];
-    Verdict v = e.symbol || e.erasure == "offset out of range" ? reparameterized
-                : e.erasure == "unchanged"                    ? identical
-                : e.erasure == "missing"                      ? missing
-                                                              : modified;
+    Verdict v = e.symbol || e.erasure == "offset out of range" ? Verdict::reparameterized
+                : e.erasure == "unchanged"                    ? Verdict::identical
+                : e.erasure == "missing"                      ? Verdict::missing
+                                                              : Verdict::modified;
     Verdict& p = verdict[cover.record.slots[k].primitive];
     p = std::max(p, v);
   }
   GeometryComparison out;
   for (Verdict v : verdict) {
-    out.identical += v == identical;
-    out.reparameterized += v == reparameterized;
-    out.modified += v == modified;
-    out.missing += v == missing;
+    out.identical += v == Verdict::identical;
+    out.reparameterized += v == Verdict::reparameterized;
+    out.modified += v == Verdict::modified;
+    out.missing += v == Verdict::missing;
   }
   // Every B-spline net of the suspect, printed at the cover's scale, against every net the cover
   // had (those with slots and those without): a net in neither is added, one of the cover's
@@ -437,6 +549,12 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
   for (const PrimitiveRecord& p : cover.record.primitives) cover_nets.insert(p.fingerprint);
   for (const Fingerprint& f : suspect_nets)
     out.added += !cover_nets.count(f);
+  if (!cover.record.faces) return out;  // a record from before face prints: primitives only
+  auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
+    compare_faces(suspect, cover, verdict, out);
+    return {};
+  });
+  if (!faces) return Unexpected(faces.error());
   return out;
 }
 

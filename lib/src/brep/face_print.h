@@ -1,0 +1,40 @@
+#pragma once
+// Internal: per-face prints (knotmark/record.h FacePrint) and the matching of a suspect's faces
+// to a cover's by those prints (docs/brep.md, "Face prints").
+
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shape.hxx>
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "knotmark/record.h"
+
+namespace knotmark::brep {
+
+struct PrintedFace {
+  TopoDS_Face face;  ///< the face TShape, unlocated
+  FacePrint print;   ///< entity and primitive left for the caller (they need the STEP side)
+};
+
+/// One print per face TShape of `shape`, in exploration order (TopExp::MapShapes), at the
+/// quantum of `model_size`. Throws Standard_Failure (callers are guarded).
+std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size);
+
+/// A cover face and the suspect face found for it.
+struct FacePair {
+  std::optional<std::size_t> cover, suspect;  ///< at least one is set
+  bool same = false;  ///< the same surface and boundary (else: a face at the same place that differs)
+  std::string why;    ///< for a pair that is not the same: what differs
+};
+
+/// Pairs cover and suspect prints (made at the same quantum): equal prints first, then prints
+/// equal within re-export rounding, then faces at the same place (same boundary, or same surface
+/// and overlapping boundary) that differ. One entry per cover face in cover order (suspect empty:
+/// missing), then one per unpaired suspect face (cover empty: added).
+std::vector<FacePair> match_faces(std::span<const FacePrint> cover, std::span<const FacePrint> suspect);
+
+}  // namespace knotmark::brep
