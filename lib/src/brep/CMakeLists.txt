@@ -7,6 +7,7 @@ target_sources(knotmark_knotmark PRIVATE
   embed.cpp
   match.cpp
   face_print.cpp
+  similarity.cpp
   extract.cpp
   check.cpp)
 # Fingerprints hash control nets with BLAKE2b (crypto_generichash).

@@ -12,8 +12,8 @@ namespace {
 using nlohmann::json;
 
 // Bumped when the layout changes; readers refuse versions they do not know. Format 2 adds the
-// face prints ("faces") and each primitive's anchor and repeated rows; a format 1 record still
-// loads, without them (verify then has no per-face verdicts).
+// face prints ("faces"); a format 1 record still loads, without them (verify then has no
+// per-face verdicts).
 constexpr int record_format = 2;
 constexpr int oldest_readable_format = 1;
 
@@ -71,8 +71,12 @@ std::vector<std::uint8_t> serialize(const CoverRecord& record) {
                           {"wc", p.weights.cols},
                           {"w", p.weights.w},
                           {"s", poles},
-                          {"a", p.anchor},
-                          {"r", int(p.repeated_u) | int(p.repeated_v) << 1}});
+                          // Optional (records written before them read as zero / false): the anchor
+                          // tells identical nets apart and registers a moved suspect; the repeated
+                          // rows set the pole counts a re-read net is compared with.
+                          {"a", {p.anchor[0], p.anchor[1], p.anchor[2]}},
+                          {"ru", p.repeated_u},
+                          {"rv", p.repeated_v}});
   }
   json slots = json::array();
   for (const SlotRecord& s : record.slots) slots.push_back({static_cast<int>(s.kind), s.primitive});
@@ -108,13 +112,9 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
       p.weights = {j.at("wr").get<std::size_t>(), j.at("wc").get<std::size_t>(),
                    j.at("w").get<std::vector<double>>()};
       for (const json& pole : j.at("s")) p.sample_poles.push_back(pole.get<std::array<double, 3>>());
-      // Format 1 lost these two (a registry-read primitive had no anchor and no repeated rows).
       if (j.contains("a")) p.anchor = j.at("a").get<std::array<double, 3>>();
-      if (j.contains("r")) {
-        const int r = j.at("r").get<int>();
-        p.repeated_u = r & 1;
-        p.repeated_v = r & 2;
-      }
+      if (j.contains("ru")) p.repeated_u = j.at("ru").get<bool>();
+      if (j.contains("rv")) p.repeated_v = j.at("rv").get<bool>();
       record.primitives.push_back(std::move(p));
     }
     for (const json& u : doc.at("unmarked")) {
