@@ -1,6 +1,6 @@
 // Phase timings of an embed, for docs/PERFORMANCE.md: the steps of knotmark::embed_file redone one
-// by one through the public API (read + transfer, survey, deep copy, embed, check_mark), the
-// expensive parts of check_mark on their own (BRepCheck, adaptive area/volume at both precisions),
+// by one through the public API (read + transfer, survey, deep copy, embed, check_mark), what a
+// whole-model check would cost instead (BRepCheck and adaptive area/volume of both shapes),
 // and finally embed_file itself, whose time minus the steps above is the text side (scan, splice,
 // self-checks, write). A profile without a profiler: the parts are OCCT calls, timed directly.
 //
@@ -117,34 +117,23 @@ int main(int argc, char** argv) {
   if (!check) return 2;
   const double check_total = t.lap();
   report("check_mark total", check_total);
-  const bool fine = check->area_noise_rel > 0 || check->volume_noise_rel > 0;
-  std::printf("%-34s %9s\n", "  (fine integration ran)", fine ? "yes" : "no");
+  std::printf("%-34s %9zu of %zu\n", "  faces compared (changed)", check->faces_compared, check->faces_after);
+  std::printf("%-34s %9.0e\n", "  finest integration eps", check->finest_eps);
 
-  double parts = 0;
+  // For comparison, what check_mark did before it compared changed faces only: BRepCheck and
+  // adaptive area + volume of both whole shapes.
   auto part = [&](const char* name, auto&& f) {
     t.lap();
     f();
-    const double s = t.lap();
-    parts += s;
-    report(name, s);
+    report(name, t.lap());
   };
-  part("  BRepCheck_Analyzer cover+stego", [&] {
+  part("  (whole-model BRepCheck, both)", [&] {
     BRepCheck_Analyzer a(*cover);
     BRepCheck_Analyzer b(shape);
     (void)a.IsValid();
     (void)b.IsValid();
   });
-  part("  area+volume eps 1e-10, both", [&] { properties(*cover, 1e-10); properties(shape, 1e-10); });
-  double fine_s = 0;
-  {
-    t.lap();
-    properties(*cover, 1e-12);
-    properties(shape, 1e-12);
-    fine_s = t.lap();
-    report("  area+volume eps 1e-12, both", fine_s);
-    if (fine) parts += fine_s;
-  }
-  report("  rest (eval, projections, boundary)", check_total - parts);
+  part("  (whole-model area+volume 1e-10)", [&] { properties(*cover, 1e-10); properties(shape, 1e-10); });
 
   // The whole pipeline once, for the text side (its own read, survey, copy, embed, check included).
   std::array<std::uint8_t, knotmark::SecretKey::size> key_bytes{};

@@ -501,19 +501,32 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
       c.volume_drift_rel = with_volume ? drift(&FaceIntegrals::volume, volume_scale) : 0.0;
     };
     update_drifts();
-    // A drift above the bound: the groups that can carry it (with every group below
-    // bound / (10 n) the drift could not exceed a tenth of the bound) are integrated again at
-    // finer requests, on both sides, until the drift is within the bound. On real trimmed B-spline
-    // faces the 1e-10 request can settle on a value 3e-7 off that only 1e-14 corrects
+    // A drift above the bound: the groups that carry it (the largest disagreements, until the
+    // others sum to at most a tenth of the bound) are integrated again at finer requests, on
+    // both sides, until the drift is within the bound. On real trimmed B-spline faces the 1e-10
+    // request can settle on a value 3e-7 off that only 1e-14 corrects
     // (soarm100__Wrist_Roll_Pitch_SO101: one face, the cover's side).
-    const double group_floor = property_tolerance_rel / (10.0 * double(std::max<std::size_t>(g0.size(), 1)));
+    auto carriers = [&](double FaceIntegrals::*what, double scale, std::vector<bool>& pick) {
+      std::vector<std::size_t> order(i0.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      auto gap = [&](std::size_t k) { return std::abs(i1[k].*what - i0[k].*what); };
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return gap(a) > gap(b); });
+      double rest = 0;
+      for (std::size_t k : order) rest += gap(k);
+      for (std::size_t k : order) {
+        if (rest <= 0.1 * property_tolerance_rel * scale) break;
+        pick[k] = true;
+        rest -= gap(k);
+      }
+    };
     for (double eps : refinement_eps) {
       if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
+      std::vector<bool> pick(i0.size(), false);
+      if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
+      if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
       std::vector<std::size_t> which;
-      for (std::size_t k = 0; k < i0.size(); ++k)
-        if (std::abs(i1[k].area - i0[k].area) > group_floor * area_scale ||
-            (with_volume && std::abs(i1[k].volume - i0[k].volume) > group_floor * volume_scale))
-          which.push_back(k);
+      for (std::size_t k = 0; k < pick.size(); ++k)
+        if (pick[k]) which.push_back(k);
       if (which.empty()) break;
       auto [r0, r1] = both(which, eps);
       for (std::size_t j = 0; j < which.size(); ++j) {
@@ -526,6 +539,8 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     // The noise that can explain what drift is left: how far the groups that still disagree
     // moved from their 1e-10 integrals to their finest ones, the larger of cover and stego (the
     // integrator can struggle on either side). Groups that agree do not lend theirs.
+    // (A group "still disagrees" above bound / (10 n): all below that could not make a tenth of it.)
+    const double group_floor = property_tolerance_rel / (10.0 * double(std::max<std::size_t>(g0.size(), 1)));
     auto moved = [&](const Integrals& a, const Integrals& b, double FaceIntegrals::*what, double scale) {
       double d = 0;
       for (std::size_t k = 0; k < a.size(); ++k)
