@@ -27,7 +27,10 @@ void read_and_decode(Outcome& o, const fs::path& suspect_path, const Cover& cove
     return;
   }
   o.readable = true;
-  auto evidence = read_slots(*suspect, cover);
+  // knotmark::extract itself (it may try several registrations of a moved symmetric part); its
+  // evidence when it finds the mark, else the preferred reading's.
+  auto extraction = extract(*suspect, cover, key);
+  auto evidence = extraction ? Result<std::vector<SlotEvidence>>(extraction->evidence) : read_slots(*suspect, cover);
   if (!evidence) {
     o.note = "read_slots: " + evidence.error().message;
     return;
@@ -48,11 +51,11 @@ void read_and_decode(Outcome& o, const fs::path& suspect_path, const Cover& cove
                   std::to_string(truth[k].value_or(0)) + " (offset " + std::to_string(e.offset_rel) + "); ";
     }
   }
-  auto decoded = decode(symbols, key, cover.fingerprint, CodecParams{});
-  if (!decoded) {
-    if (o.note.empty()) o.note = to_string(decoded.error().code);
+  if (!extraction) {
+    if (o.note.empty()) o.note = to_string(extraction.error().code);
     return;
   }
+  const Decoded* decoded = &extraction->decoded;
   const auto expected = message_bytes();
   o.recovered = std::equal(decoded->payload.begin(), decoded->payload.end(), expected.begin(), expected.end());
   o.wrong_payload = !o.recovered;

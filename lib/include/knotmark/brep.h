@@ -134,6 +134,10 @@ struct SlotReading {
 /// Reads every slot of `record` from `stego`.  Errors: invalid_argument (null shape), internal.
 Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS_Shape& stego,
                                          const OffsetCode& code);
+/// The same, pairing nets under the `choice`-th equally good registration of a moved suspect
+/// (0: the preferred one); `choices` receives how many there are (1 when there is no doubt).
+Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS_Shape& stego,
+                                         const OffsetCode& code, std::size_t choice, std::size_t& choices);
 /// The same, building the record from the cover shape first.
 Result<std::vector<SlotReading>> extract(const TopoDS_Shape& cover, const TopoDS_Shape& stego,
                                          const OffsetCode& code);

@@ -27,10 +27,16 @@ const char* to_string(Erasure reason) noexcept {
 }
 
 Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS_Shape& stego, const OffsetCode& code) {
+  std::size_t choices = 1;
+  return extract(record, stego, code, 0, choices);
+}
+
+Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS_Shape& stego, const OffsetCode& code,
+                                         std::size_t choice, std::size_t& choices) {
   return occt::guarded("extract", [&]() -> Result<std::vector<SlotReading>> {
     if (stego.IsNull()) return fail(Errc::invalid_argument, "extract: null stego shape");
     const brep::StegoNets nets = brep::all_nets(stego);
-    const auto matches = brep::match(record, nets);
+    const auto matches = brep::match(record, nets, choice, &choices);
     std::vector<SlotReading> out;
     out.reserve(record.slots.size());
     for (const SlotRecord& slot : record.slots) {

@@ -32,6 +32,7 @@ constexpr std::size_t min_registration_inliers = 3;
 constexpr std::size_t seed_primitives = 32;
 constexpr std::size_t seed_candidates = 12;
 constexpr int registration_rounds = 8;
+constexpr std::size_t max_registration_candidates = 16;
 /// The largest fit residual accepted, as a fraction of one bin of the offset code: a residual of
 /// 1/16 bin leaves the offset, hence the symbol, decided by its bin; the code corrects the few
 /// that fall across a bin edge (measured: docs/ROBUSTNESS.md, round8).
@@ -197,7 +198,7 @@ std::size_t inversions(const std::vector<std::size_t>& nets) {
 /// the primitives closest to the order in which the suspect lists its nets is taken. That is a
 /// guess: if it is wrong, slots read other slots' symbols and the MAC rejects the mark (no valid
 /// mark, never a wrong payload; measured in docs/ROBUSTNESS.md).
-std::optional<Similarity> register_suspect(const CoverRecord& record, const SuspectNets& suspect,
+std::vector<Similarity> register_suspect(const CoverRecord& record, const SuspectNets& suspect,
                                            const std::vector<bool>& used,
                                            const std::vector<std::optional<Match>>& out) {
   struct Seed {
@@ -224,8 +225,13 @@ std::optional<Similarity> register_suspect(const CoverRecord& record, const Susp
   std::sort(index.by_x.begin(), index.by_x.end());
 
   const double size = record.model_size > 0 ? record.model_size : 1.0;
-  std::optional<Similarity> best;
-  std::size_t best_count = min_registration_inliers - 1, best_inversions = 0;
+  struct Hypothesis {
+    Similarity t;
+    std::size_t count, inversions;
+    std::vector<std::size_t> nets;
+  };
+  std::vector<Hypothesis> found;
+  std::size_t best_count = min_registration_inliers - 1;
   std::size_t tried = 0;
   for (const Seed& seed : seeds) {
     if (tried++ >= seed_primitives) break;
@@ -246,21 +252,25 @@ std::optional<Similarity> register_suspect(const CoverRecord& record, const Susp
         }
         const std::size_t count = pairs.cover.size();
         if (count < best_count) continue;
-        const std::size_t inv = inversions(pairs.nets);
-        if (count > best_count || inv < best_inversions) {
-          best_count = count;
-          best_inversions = inv;
-          best = t;
-        }
+        best_count = count;
+        if (std::any_of(found.begin(), found.end(), [&](const Hypothesis& h) { return h.nets == pairs.nets; })) continue;
+        found.push_back({*t, count, inversions(pairs.nets), std::move(pairs.nets)});
       }
     }
   }
-  return best;
+  std::erase_if(found, [&](const Hypothesis& h) { return h.count < best_count; });
+  std::stable_sort(found.begin(), found.end(),
+                   [](const Hypothesis& a, const Hypothesis& b) { return a.inversions < b.inversions; });
+  std::vector<Similarity> out_t;
+  for (const Hypothesis& h : found) out_t.push_back(h.t);
+  return out_t;
 }
 
 }  // namespace
 
-std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets) {
+std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice,
+                                        std::size_t* choices) {
+  if (choices != nullptr) *choices = 1;
   const std::size_t n = nets.surfaces.size() + nets.curves.size();
   std::vector<NetPrint> prints(n);
   std::multimap<Fingerprint, std::size_t> by_print;
@@ -293,9 +303,26 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
   const double tol = match_tolerance_rel * (record.model_size > 0 ? record.model_size : 1.0);
   tolerant_pass(record, suspect, Similarity{}, tol, used, out);
   for (int round = 0; round < registration_rounds && unmatched() >= min_registration_inliers; ++round) {
-    auto to_suspect = register_suspect(record, suspect, used, out);
-    if (!to_suspect) break;
-    if (tolerant_pass(record, suspect, to_suspect->inverse(), tol, used, out) == 0) break;
+    std::vector<Similarity> candidates = register_suspect(record, suspect, used, out);
+    if (candidates.empty()) break;
+    // Anchors agree under every symmetry of a symmetric part, control nets not always: keep the
+    // registrations under which the most primitives pair by their sample poles.
+    if (candidates.size() > max_registration_candidates) candidates.resize(max_registration_candidates);
+    std::vector<std::size_t> pairs(candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      std::vector<bool> trial_used = used;
+      std::vector<std::optional<Match>> trial_out = out;
+      pairs[c] = tolerant_pass(record, suspect, candidates[c].inverse(), tol, trial_used, trial_out);
+    }
+    const std::size_t most = *std::max_element(pairs.begin(), pairs.end());
+    if (most == 0) break;
+    std::vector<Similarity> best;
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      if (pairs[c] == most) best.push_back(candidates[c]);
+    // The first round's equally good registrations are the caller's to choose (see model.h).
+    const std::size_t pick = round == 0 ? std::min(choice, best.size() - 1) : 0;
+    if (round == 0 && choices != nullptr) *choices = best.size();
+    tolerant_pass(record, suspect, best[pick].inverse(), tol, used, out);
   }
   return out;
 }

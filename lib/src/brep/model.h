@@ -111,7 +111,11 @@ struct StegoNets {
 std::array<double, 3> anchor_of(const std::vector<TopoDS_Shape>& shapes);
 /// Every B-spline surface and curve of `shape` (each handle once), markable or not.
 StegoNets all_nets(const TopoDS_Shape& shape);
-std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets);
+/// A suspect moved or rescaled as a whole is registered first; a symmetric part gives several
+/// equally good registrations (`*choices` of them, 1 if none was needed), and `choice` selects
+/// one, best guess first: only the mark's MAC can tell which is right.
+std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice = 0,
+                                        std::size_t* choices = nullptr);
 
 }  // namespace knotmark::brep
 

@@ -387,6 +387,25 @@ Result<Suspect> Suspect::read(const fs::path& path) {
   });
 }
 
+namespace {
+
+/// At most this many equally good registrations of a moved symmetric suspect are tried (each is
+/// one more MAC check: the chance of a false mark stays ~8·2^-64).
+constexpr std::size_t max_registration_choices = 8;
+
+Result<std::vector<SlotEvidence>> read_slots_under(const Suspect& suspect, const Cover& cover, const MarkOptions& options,
+                                                   std::size_t choice, std::size_t& choices) {
+  auto readings = extract(cover.record, SuspectAccess::shape(suspect), options.code, choice, choices);
+  if (!readings) return Unexpected(readings.error());
+  std::vector<SlotEvidence> out;
+  out.reserve(readings->size());
+  for (const SlotReading& r : *readings)
+    out.push_back({r.symbol, r.erasure == Erasure::none ? "" : to_string(r.erasure), r.offset_rel, r.residual});
+  return out;
+}
+
+}  // namespace
+
 Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover, const MarkOptions& given) {
   const MarkOptions options = normalised(given);
   auto readings = extract(cover.record, SuspectAccess::shape(suspect), options.code);
@@ -400,13 +419,20 @@ Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover
 
 Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key, const MarkOptions& given) {
   const MarkOptions options = normalised(given);
-  auto evidence = read_slots(suspect, cover, options);
-  if (!evidence) return Unexpected(evidence.error());
-  std::vector<std::optional<std::uint32_t>> symbols;
-  for (const SlotEvidence& e : *evidence) symbols.push_back(e.symbol);
-  auto decoded = decode(symbols, key, cover.fingerprint, options.codec);
-  if (!decoded) return Unexpected(decoded.error());
-  return Extraction{std::move(*decoded), std::move(*evidence)};
+  std::size_t choices = 1;
+  Result<Extraction> first = fail(Errc::no_valid_mark, "no reading");
+  // A moved symmetric part pairs its nets in several equally good ways; the MAC picks the right one.
+  for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
+    auto evidence = read_slots_under(suspect, cover, options, choice, choices);
+    if (!evidence) return Unexpected(evidence.error());
+    std::vector<std::optional<std::uint32_t>> symbols;
+    for (const SlotEvidence& e : *evidence) symbols.push_back(e.symbol);
+    auto decoded = decode(symbols, key, cover.fingerprint, options.codec);
+    if (decoded) return Extraction{std::move(*decoded), std::move(*evidence)};
+    if (decoded.error().code != Errc::no_valid_mark) return Unexpected(decoded.error());
+    if (choice == 0) first = Unexpected(decoded.error());
+  }
+  return first;
 }
 
 Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover, const MarkOptions& options) {
