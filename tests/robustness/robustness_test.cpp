@@ -105,18 +105,9 @@ TEST(RobustnessSample, SurvivesNewAssembly) { expect_survives("sample", "assembl
 // slot reads: knots and weights are untouched by a similarity.
 TEST(RobustnessSample, SurvivesSimilarity) { expect_survives("sample", "similarity", 0.0); }
 
-// 6 digits move poles by ~5e-7 of a coordinate, beyond the sample-pole matching tolerance, and
-// knots beyond a sixteenth of a bin: it must still defeat the mark cleanly (no payload, never a
-// wrong one). If it starts to survive, update docs/ROBUSTNESS.md.
-TEST(RobustnessSample, SixDigitRoundingGivesNoWrongPayload) {
-  const MarkedCover* mark = marked("sample");
-  ASSERT_TRUE(mark);
-  const Outcome o = run_attack(*mark, "round6", scratch());
-  ASSERT_TRUE(o.applied && o.readable) << o.note;
-  SCOPED_TRACE(to_tsv(o));
-  EXPECT_FALSE(o.wrong_payload);
-  if (!o.recovered) expect_no_valid_mark(o);
-}
+// 6 digits move poles by up to 5e-7 of a coordinate, inside the sample-pole matching tolerance
+// (1e-5 of the model size), and knots by less than a sixteenth of a bin on this duct.
+TEST(RobustnessSample, Survives6DigitRounding) { expect_survives("sample", "round6", 0.25); }
 
 // Given a registry that knows the duct and another model, When the marked duct is moved and
 // rescaled (no fingerprint survives), Then the structure keys rank its cover first and the mark

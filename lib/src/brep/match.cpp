@@ -17,9 +17,11 @@
 namespace knotmark::brep {
 namespace {
 
-/// Tolerant fallback: sample poles may differ by this fraction of the model size (a re-export with
-/// 12 significant digits moves poles by ~1e-12; a unit conversion by a few ulps).
-constexpr double match_tolerance_rel = 1e-7;
+/// Tolerant fallback: sample poles may differ by this fraction of the model size. A re-export with
+/// 12 significant digits moves poles by ~1e-12, rounding every real to 6 digits by up to 5e-7 of
+/// a coordinate (coordinates reach about the model size); two different nets whose eight corner
+/// and mid-edge poles all agree this closely are told apart by their anchors, or left unmatched.
+constexpr double match_tolerance_rel = 1e-5;
 /// A registration hypothesis (from one pair of nets) is checked on anchors with this looser
 /// tolerance, since a small net's eight sample poles fix the rotation less precisely than the
 /// whole model does; the inliers then refit it, and the final pass uses match_tolerance_rel.
