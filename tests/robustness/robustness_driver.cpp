@@ -160,9 +160,9 @@ int report(int argc, char** argv) {
      << "`tests/robustness/`). Each cover gets the 16-byte message `" << trial_message << "` under a fixed key\n"
      << "in the default splice mode at the default robustness (8 bits per slot, 64-bit MAC, the mark\n"
      << "survives the loss of a quarter of the slots); each attack is applied to the marked copy, and\n"
-     << "the message is extracted with the original (`read_slots` + `decode`, as `knotmark extract\n"
+     << "the message is extracted with the original (`knotmark::extract`, as `knotmark extract\n"
      << "--original`). **Slot error rate** = (erased + wrongly read slots) / slots, against the symbols\n"
-     << "a clean read of the marked copy gives.\n\n"
+     << "a clean read of the marked copy gives (the reading that decoded, else the preferred one).\n\n"
      << "- Date: " << date << "\n- Machine: " << machine() << "\n";
   if (!command.empty()) md << "- Command: `" << command << "`\n";
   md << "- Covers: " << covers.size() << " (list at the end)\n\n";
