@@ -322,5 +322,34 @@ TEST_F(FaceVerdictsOnARealFile, MarkedMovedAndDeleted) {
   EXPECT_EQ(deleted.face_list[*plane].verdict, FaceVerdict::missing);
 }
 
+// Given an assembly whose parts are used several times (pyocccore as1: 31 of 53 part faces in up
+// to 8 instances), a marked copy keeps every face, and a copy with one instance fewer (its
+// CONTEXT_DEPENDENT_SHAPE_REPRESENTATION deleted) has that part's faces modified, nothing missing.
+TEST_F(FaceVerdictsOnARealFile, AnAssemblyWithOneInstanceFewer) {
+  const fs::path file = fs::path(KNOTMARK_CORPUS_DIR) / "pyocccore__as1-oc-214.stp";
+  if (!fs::exists(file)) GTEST_SKIP() << "corpus file absent: " << file;
+  const Cover cover = mark(file, path("as1-marked.step"));
+  ASSERT_TRUE(cover.record.faces);
+  const auto& faces = *cover.record.faces;
+  EXPECT_GT(std::count_if(faces.begin(), faces.end(), [](const FacePrint& f) { return f.instances > 1; }), 0);
+  expect_every_face_kept(compare(path("as1-marked.step"), cover), cover);
+
+  std::string text = read_text(path("as1-marked.step"));
+  const std::size_t at = text.find("CONTEXT_DEPENDENT_SHAPE_REPRESENTATION");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t begin = text.rfind('\n', at) + 1, end = text.find(';', at) + 1;
+  text.erase(begin, end - begin);
+  write_text(path("as1-fewer.step"), text);
+  const GeometryComparison g = compare(path("as1-fewer.step"), cover);
+  EXPECT_GT(g.faces.modified, 0u);
+  EXPECT_EQ(g.faces.missing + g.faces.added, 0u);
+  for (const FaceComparison& f : g.face_list) {
+    if (f.verdict != FaceVerdict::modified) continue;
+    const std::uint32_t n = faces[*f.cover_face].instances;
+    EXPECT_GT(n, 1u);
+    EXPECT_EQ(f.why, "assembly instances " + std::to_string(n) + " -> " + std::to_string(n - 1));
+  }
+}
+
 }  // namespace
 }  // namespace knotmark
