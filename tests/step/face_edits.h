@@ -144,4 +144,25 @@ inline std::string renumber_and_reverse(const std::string& text, std::uint64_t o
   return out + text.substr(end);
 }
 
+/// Every real of the DATA section (a token with a decimal point, outside #ids and strings' first
+/// character) written again with `digits` significant digits: a re-export with fewer digits.
+inline std::string round_reals(const std::string& text, int digits) {
+  const std::size_t data = text.find("DATA;");
+  const std::string head = text.substr(0, data);
+  const std::string body = text.substr(data);
+  const std::regex real("(^|[^#A-Za-z0-9_.'])([-+]?[0-9]+\\.[0-9]*(?:[Ee][-+]?[0-9]+)?)");
+  std::string out;
+  auto last = body.cbegin();
+  for (auto it = std::sregex_iterator(body.begin(), body.end(), real); it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    out.append(last, body.cbegin() + m.position(2));
+    char number[64];
+    std::snprintf(number, sizeof number, "%.*E", digits - 1, std::stod(m[2]));
+    out += number;
+    last = body.cbegin() + m.position(2) + m.length(2);
+  }
+  out.append(last, body.cend());
+  return head + out;
+}
+
 }  // namespace knotmark::test

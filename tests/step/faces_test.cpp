@@ -131,6 +131,38 @@ TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
   EXPECT_EQ(self.faces.identical, faces.size());
 }
 
+// Given the marked sample with every real rounded to 10 significant digits (a re-export with
+// fewer digits: most net fingerprints change), every face is still found the same by the
+// tolerant step, and no slotted net counts as added.
+TEST_F(FaceVerdicts, RoundedRealsChangeNoFace) {
+  const Cover cover = mark(path("duct.step"), path("marked-10.step"));
+  write_text(path("rounded.step"), test::round_reals(read_text(path("marked-10.step")), 10));
+  ASSERT_NE(read_text(path("rounded.step")), read_text(path("marked-10.step")));
+  const GeometryComparison g = compare(path("rounded.step"), cover);
+  expect_every_face_kept(g, cover);
+  EXPECT_EQ(g.added, 0u);
+  EXPECT_EQ(g.missing, 0u);
+}
+
+// The counts at the head of a B-spline print are the net's: degrees and pole counts, sorted.
+TEST_F(FaceVerdicts, BsplinePrintsCarryTheNetsDegreesAndPoleCounts) {
+  auto read = read_cover(path("duct.step"));
+  ASSERT_TRUE(read) << read.error().message;
+  std::size_t checked = 0;
+  for (const FacePrint& f : *read->record.faces) {
+    if (f.kind != SurfaceKind::bspline || !f.primitive) continue;
+    const PrimitiveRecord& p = read->record.primitives[*f.primitive];
+    const std::pair<std::int64_t, std::int64_t> u{p.u.degree, std::int64_t(p.u.pole_count() - p.repeated_u)},
+        v{p.v.degree, std::int64_t(p.v.pole_count() - p.repeated_v)};
+    const auto& [a, b] = std::minmax(u, v);
+    EXPECT_EQ((std::vector<std::int64_t>(f.surface.begin(), f.surface.begin() + 4)),
+              (std::vector<std::int64_t>{a.first, a.second, b.first, b.second}));
+    EXPECT_EQ(f.net, p.fingerprint);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 12u);
+}
+
 TEST_F(FaceVerdicts, RenumberedAndReorderedEntitiesChangeNoFace) {
   const Cover cover = mark(path("duct.step"), path("marked-r.step"));
   write_text(path("renumbered.step"), test::renumber_and_reverse(read_text(path("marked-r.step")), 100000));

@@ -140,7 +140,9 @@ void describe_bspline(const Geom_BSplineSurface& s, const Quantizer& q, double m
   out.net = print_surface(s, model_size).fingerprint;
   const RepeatedRows rep = repeated_rows(s);
   const int nu = s.NbUPoles() - int(rep.u), nv = s.NbVPoles() - int(rep.v);
-  auto [a, b] = std::minmax(std::pair{s.UDegree(), nu}, std::pair{s.VDegree(), nv});
+  // Named pairs: std::minmax returns references, which must not outlive temporaries.
+  const std::pair<int, int> du{s.UDegree(), nu}, dv{s.VDegree(), nv};
+  const auto& [a, b] = std::minmax(du, dv);
   out.surface = {a.first, a.second, b.first, b.second};
   std::vector<gp_XYZ> poles;
   for (int i = 1; i <= nu; ++i)
@@ -165,7 +167,8 @@ void describe_bspline(const Geom_BSplineSurface& s, const Quantizer& q, double m
 
 void describe_bezier(const Geom_BezierSurface& s, const Quantizer& q, FacePrint& out) {
   out.kind = SurfaceKind::bezier;
-  auto [a, b] = std::minmax(std::pair{s.UDegree(), s.NbUPoles()}, std::pair{s.VDegree(), s.NbVPoles()});
+  const std::pair<int, int> du{s.UDegree(), s.NbUPoles()}, dv{s.VDegree(), s.NbVPoles()};
+  const auto& [a, b] = std::minmax(du, dv);
   out.surface = {a.first, a.second, b.first, b.second};
   std::vector<gp_XYZ> poles;
   Ints weights;

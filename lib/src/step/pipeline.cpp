@@ -545,20 +545,28 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
   }
   // Every B-spline net of the suspect, printed at the cover's scale, against every net the cover
   // had (those with slots and those without): a net in neither is added, one of the cover's
-  // unmarked nets that the suspect lacks is missing.
+  // unmarked nets that the suspect lacks is missing. A net that the matcher paired with a slotted
+  // primitive (also through its tolerant fallback, so after rounding) is never added.
   std::multiset<Fingerprint> suspect_nets;
-  {
-    const TopoDS_Shape& shape = SuspectAccess::shape(suspect);
-    const brep::StegoNets nets = brep::all_nets(shape);
+  auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
+    const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
+    std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
+    for (const auto& m : brep::match(cover.record, nets))
+      if (m) paired[m->stego_index] = true;
     const double size = cover.record.model_size;
-    for (const auto& n : nets.surfaces) suspect_nets.insert(brep::print_surface(*n, size).fingerprint);
-    for (const auto& n : nets.curves) suspect_nets.insert(brep::print_curve(*n, size).fingerprint);
-  }
+    for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
+      if (!paired[i]) suspect_nets.insert(brep::print_surface(*nets.surfaces[i], size).fingerprint);
+    for (std::size_t i = 0; i < nets.curves.size(); ++i)
+      if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
+    return {};
+  });
+  if (!nets_ok) return Unexpected(nets_ok.error());
   std::multiset<Fingerprint> cover_nets(cover.record.unmarked_nets.begin(), cover.record.unmarked_nets.end());
   for (const Fingerprint& f : cover.record.unmarked_nets) out.missing += !suspect_nets.count(f);
+  // A further copy of a slotted net is no news either: the record keeps a slotted net's
+  // fingerprint once, and leaves its duplicates out of unmarked_nets.
   for (const PrimitiveRecord& p : cover.record.primitives) cover_nets.insert(p.fingerprint);
-  for (const Fingerprint& f : suspect_nets)
-    out.added += !cover_nets.count(f);
+  for (const Fingerprint& f : suspect_nets) out.added += !cover_nets.count(f);
   if (!cover.record.faces) return out;  // a record from before face prints: primitives only
   auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
     compare_faces(suspect, cover, verdict, out);
