@@ -12,22 +12,12 @@ namespace knotmark::corpus {
 
 inline const std::map<std::string, std::string>& corpus_known_defects() {
   static const std::map<std::string, std::string> defects = {
-      {"koch__Leader_Shoulder_To_Elbow.STEP",
-       "brep: BRepCheck valid -> invalid when every slot is marked: SelfIntersectingWire (wire 29), UnorientableShape (face 25); the pipeline's slots pass"},
-      {"soarm100__Wrist_Roll_Pitch_08i.step",
-       "brep: BRepCheck valid -> invalid after marking: UnorientableShape on faces 124 and 246"},
       {"occt__ec_turbine-A.stp",
-       "OCCT's healing adds edges when it re-reads the marked file (130 -> 132) and raises tolerances; surfaces agree to 1e-15"},
+       "OCCT's healing adds a degenerated edge at a corner of the face on #5565 when it re-reads the marked file (130 -> 131 or 132 edges, symbol-dependent): the file's vertex lies 1.6e-6 off its curve's start, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
       {"occt__r0901_ec.stp",
-       "OCCT's healing adds edges when it re-reads the marked file (1136 -> 1137) and raises tolerances; surfaces agree to 1e-15"},
-      {"occt__trj7_b1-ec-214.stp",
-       "OCCT's healing adds edges when it re-reads the marked file (1178 -> 1181) and raises tolerances; surfaces agree to 1e-15; the cover itself is invalid"},
-      {"voron2__x40mm_fan_duct_for_E3D_ChimeraVx6.stp",
-       "OCCT's healing adds edges when it re-reads the marked file (355 -> 358) and raises tolerances; surfaces agree to 1e-15"},
+       "OCCT's healing adds a degenerated edge at a corner of the face on #5206 when it re-reads the marked file (1136 -> 1137 edges): a file pcurve ends 3.75e-6 short of the LINE pcurve at u_max, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
       {"soarm100__Wrist_Roll_Pitch_SO101.step",
        "embed refuses: area drift 6e-10, volume drift 5e-9 above the integrator noise measured on the cover (1e-10); pointwise 1e-15"},
-      {"occt__trj4_pm2-ec-214.stp",
-       "fixed in brep (near-end reference knot); not yet re-run through the pipeline"},
   };
   return defects;
 }

@@ -98,7 +98,8 @@ TEST_P(File, Marks) {
   std::ostringstream row, skipped;
   for (SkipReason r : {SkipReason::not_bspline, SkipReason::periodic, SkipReason::closed, SkipReason::unclamped,
                        SkipReason::degenerate_edge, SkipReason::pcurve_not_exact, SkipReason::pcurve_degree_high,
-                       SkipReason::edge_not_same_parameter, SkipReason::reference_near_end, SkipReason::duplicate_net})
+                       SkipReason::edge_not_same_parameter, SkipReason::reference_near_end, SkipReason::duplicate_net,
+                       SkipReason::crossing_wire})
     if (std::size_t n = sv->skipped_for(r)) skipped << to_string(r) << ": " << n << "; ";
   row << "| " << file << " | " << exporter << " | " << sv->surface_slots << " | " << sv->curve_slots << " | "
       << skipped.str() << " | ";

@@ -39,6 +39,9 @@ enum class SkipReason : std::uint8_t {
   /// The STEP splice cannot rewrite its entity alone (no entity of its own, an entity shared
   /// with another primitive, or users that depend on its parameterization).
   not_spliceable,
+  /// An edge whose pcurve crosses its wire (another edge, or itself) away from the vertices: the
+  /// face's BRepCheck verdict then depends on where the intersector lands, which a curve map moves.
+  crossing_wire,
 };
 const char* to_string(SkipReason reason) noexcept;
 

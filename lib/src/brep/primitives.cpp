@@ -1,5 +1,13 @@
 // Primitives of a shape and their canonical slot order (docs/brep.md, "Order").
+#include <BRepAdaptor_Curve.hxx>
 #include <BRepBndLib.hxx>
+#include <BndLib_Add2dCurve.hxx>
+#include <Bnd_Box2d.hxx>
+#include <Geom2dAdaptor_Curve.hxx>
+#include <Geom2dInt_GInter.hxx>
+#include <IntRes2d_Domain.hxx>
+#include <IntRes2d_IntersectionPoint.hxx>
+#include <IntRes2d_IntersectionSegment.hxx>
 #include <BRepGProp.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Face.hxx>
@@ -122,13 +130,125 @@ bool on_plane(const TopoDS_Face& f) {
   return !s.IsNull() && unwrap(s)->IsKind(STANDARD_TYPE(Geom_Plane));
 }
 
-/// Whether the edge's pcurve on the face stays within the edge tolerance of its 3D curve everywhere
-/// (BRepLib_CheckCurveOnSurface optimises the distance; BRepCheck only samples 23 parameters).
+/// Samples of the uniform scan in max_scanned_deviation, and the golden-section steps that refine
+/// each of its largest samples: BRepCheck looks at 23 parameters, the scan at ten times as many.
+constexpr int deviation_samples = 256;
+constexpr int deviation_refinements = 3;
+constexpr int golden_steps = 48;
+/// A curve map moves every parameter, so the deviation at the new samples must stay below the
+/// tolerance by more than the rounding of the rewritten pcurve (~1e-15 relative): keep a margin.
+constexpr double same_parameter_margin_rel = 1e-9;
+
+/// The largest distance between the edge's 3D curve and its curve on the face at equal parameters,
+/// by a uniform scan refined around its largest samples (golden section between their neighbours).
+double max_scanned_deviation(const TopoDS_Edge& edge, const TopoDS_Face& face) {
+  const BRepAdaptor_Curve c3(edge);
+  const BRepAdaptor_Curve c2(edge, face);
+  const double f = c3.FirstParameter(), l = c3.LastParameter();
+  auto deviation = [&](double t) { return c3.Value(t).Distance(c2.Value(t)); };
+  std::vector<std::pair<double, int>> samples;
+  for (int i = 0; i <= deviation_samples; ++i)
+    samples.push_back({deviation(f + (l - f) * i / deviation_samples), i});
+  double best = 0;
+  for (const auto& s : samples) best = std::max(best, s.first);
+  std::partial_sort(samples.begin(), samples.begin() + deviation_refinements, samples.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  const double ratio = (std::sqrt(5.0) - 1) / 2;
+  for (int k = 0; k < deviation_refinements; ++k) {
+    const int i = samples[std::size_t(k)].second;
+    double a = f + (l - f) * std::max(i - 1, 0) / deviation_samples;
+    double b = f + (l - f) * std::min(i + 1, deviation_samples) / deviation_samples;
+    double x1 = b - ratio * (b - a), x2 = a + ratio * (b - a);
+    double d1 = deviation(x1), d2 = deviation(x2);
+    for (int step = 0; step < golden_steps; ++step) {
+      if (d1 > d2) { b = x2; x2 = x1; d2 = d1; x1 = b - ratio * (b - a); d1 = deviation(x1); }
+      else { a = x1; x1 = x2; d1 = d2; x2 = a + ratio * (b - a); d2 = deviation(x2); }
+    }
+    best = std::max({best, d1, d2});
+  }
+  return best;
+}
+
+/// Whether the edge's pcurve on the face stays within the edge tolerance of its 3D curve everywhere.
+/// BRepCheck only samples 23 parameters, which a curve map moves; BRepLib_CheckCurveOnSurface
+/// optimises locally and may stop short of the maximum (soarm100__Wrist_Roll_Pitch_08i: 8.70818e-6
+/// found against a tolerance of 8.70819e-6, while the deviation reaches 8.70862e-6 between its
+/// samples; marked, BRepCheck's samples landed there). So a uniform scan refines it.
 bool truly_same_parameter(const EdgeUse& use) {
   BRepLib_CheckCurveOnSurface check(use.edge, use.face);
   check.Perform();
   if (!check.IsDone()) return false;
-  return check.MaxDistance() <= BRep_Tool::Tolerance(use.edge);
+  const double limit = BRep_Tool::Tolerance(use.edge) * (1 - same_parameter_margin_rel);
+  if (check.MaxDistance() > limit) return false;
+  for (const TopAbs_Orientation o : {TopAbs_FORWARD, TopAbs_REVERSED}) {
+    if (o == TopAbs_REVERSED && !BRep_Tool::IsClosed(use.edge, use.face)) break;
+    if (max_scanned_deviation(TopoDS::Edge(use.edge.Oriented(o)), use.face) > limit) return false;
+  }
+  return true;
+}
+
+/// The intersector's tolerance, as BRepCheck_Wire::SelfIntersect uses it.
+constexpr double crossing_tolerance = 1e-10;
+
+/// Whether the edge's pcurve on the face meets a pcurve of its wire (itself included) away from
+/// the wire's vertices: a face whose boundary crosses itself in the parameter plane, which
+/// BRepCheck may still pass, or not, depending on where its intersector lands. A curve map moves
+/// those intersections (koch__Leader_Shoulder_To_Elbow: two edges of a plane face cross 4 mm from
+/// either vertex; marked, BRepCheck called the wire self-intersecting).
+bool crosses_its_wire(const EdgeUse& use) {
+  for (TopExp_Explorer w(use.face, TopAbs_WIRE); w.More(); w.Next()) {
+    std::vector<TopoDS_Edge> edges;
+    bool ours = false;
+    for (TopExp_Explorer e(w.Current(), TopAbs_EDGE); e.More(); e.Next()) {
+      edges.push_back(TopoDS::Edge(e.Current()));
+      ours = ours || edges.back().IsSame(use.edge);
+    }
+    if (!ours) continue;
+    double a1 = 0, b1 = 0;
+    const Handle(Geom2d_Curve) p1 = BRep_Tool::CurveOnSurface(use.edge, use.face, a1, b1);
+    if (p1.IsNull()) continue;
+    const Geom2dAdaptor_Curve c1(p1, a1, b1);
+    Bnd_Box2d box1;
+    BndLib_Add2dCurve::Add(c1, crossing_tolerance, box1);
+    const IntRes2d_Domain d1(c1.Value(a1), a1, crossing_tolerance, c1.Value(b1), b1, crossing_tolerance);
+    const Handle(Geom_Surface) surface = BRep_Tool::Surface(use.face);
+    for (const TopoDS_Edge& other : edges) {
+      if (BRep_Tool::Degenerated(other)) continue;
+      double a2 = 0, b2 = 0;
+      const Handle(Geom2d_Curve) p2 = BRep_Tool::CurveOnSurface(other, use.face, a2, b2);
+      if (p2.IsNull()) continue;
+      const Geom2dAdaptor_Curve c2(p2, a2, b2);
+      Bnd_Box2d box2;
+      BndLib_Add2dCurve::Add(c2, crossing_tolerance, box2);
+      if (box1.IsOut(box2)) continue;
+      const IntRes2d_Domain d2(c2.Value(a2), a2, crossing_tolerance, c2.Value(b2), b2, crossing_tolerance);
+      Geom2dInt_GInter inter;
+      if (other.IsSame(use.edge)) inter.Perform(c1, d1, crossing_tolerance, crossing_tolerance);
+      else inter.Perform(c1, d1, c2, d2, crossing_tolerance, crossing_tolerance);
+      if (!inter.IsDone()) return true;
+      // A crossing counts when it lies inside either curve and away from every vertex of the two
+      // edges (their tolerance spheres): BRepCheck's own rule for a self-intersecting wire.
+      auto away = [&](const IntRes2d_IntersectionPoint& p) {
+        if (p.TransitionOfFirst().PositionOnCurve() != IntRes2d_Middle &&
+            p.TransitionOfSecond().PositionOnCurve() != IntRes2d_Middle)
+          return false;
+        const gp_Pnt at = surface->Value(p.Value().X(), p.Value().Y());
+        for (const TopoDS_Edge& e : {use.edge, other})
+          for (TopExp_Explorer v(e, TopAbs_VERTEX); v.More(); v.Next()) {
+            const TopoDS_Vertex& vx = TopoDS::Vertex(v.Current());
+            if (at.Distance(BRep_Tool::Pnt(vx)) <= BRep_Tool::Tolerance(vx)) return false;
+          }
+        return true;
+      };
+      for (int i = 1; i <= inter.NbPoints(); ++i)
+        if (away(inter.Point(i))) return true;
+      for (int i = 1; i <= inter.NbSegments(); ++i) {
+        const IntRes2d_IntersectionSegment& seg = inter.Segment(i);
+        if ((seg.HasFirstPoint() && away(seg.FirstPoint())) || (seg.HasLastPoint() && away(seg.LastPoint()))) return true;
+      }
+    }
+  }
+  return false;
 }
 
 using Key = std::array<std::int64_t, 6>;
@@ -482,6 +602,10 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
         c.problem[0] = SkipReason::edge_not_same_parameter;
         break;
       }
+      if (crosses_its_wire(u)) {
+        c.problem[0] = SkipReason::crossing_wire;
+        break;
+      }
     }
   }
   // The largest offset of the code must be reachable from the reference knot.
@@ -648,6 +772,7 @@ const char* to_string(SkipReason reason) noexcept {
     case SkipReason::reference_near_end: return "reference knot near the end";
     case SkipReason::duplicate_net: return "duplicate net";
     case SkipReason::not_spliceable: return "STEP entity not rewritable alone";
+    case SkipReason::crossing_wire: return "edge crossing its wire";
   }
   return "?";
 }

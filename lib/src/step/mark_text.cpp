@@ -18,6 +18,9 @@ constexpr int max_pcurve_degree = max_bspline_degree / 2;
 /// this share of each side, which holds every use of the line on a face of that surface.
 constexpr double line_domain_margin = 0.01;
 
+/// Poles closer than this share of the net's box diagonal coincide (a side collapsed to a point).
+constexpr double collapsed_side_rel = 1e-9;
+
 /// Referrers that use an entity's shape only, never its parameterization.
 bool uses_shape_only(std::string_view type) {
   static const std::set<std::string_view> types = {
@@ -227,6 +230,42 @@ const std::vector<std::uint64_t>& References::referrers(std::uint64_t id) const 
   static const std::vector<std::uint64_t> none;
   const auto it = referrers_.find(id);
   return it == referrers_.end() ? none : it->second;
+}
+
+bool singular_without_pcurves(const Part21File& file, const References& refs, std::uint64_t id) {
+  const InstanceRecord* inst = file.find(id);
+  if (!inst || !is_bspline_with_knots(file, *inst)) return false;
+  for (std::uint64_t r : refs.referrers(id)) {
+    const InstanceRecord* user = file.find(r);
+    if (user && file.type_name(*user) == "PCURVE") return false;
+  }
+  auto view = view_bspline(file, id);
+  if (!view || view->kind != BsplineKind::surface || view->pole_count() == 0) return false;
+  std::vector<std::vector<std::array<double, 3>>> poles(view->u_count());
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (std::size_t i = 0; i < view->u_count(); ++i)
+    for (std::size_t j = 0; j < view->v_count(); ++j) {
+      auto xyz = point_coordinates(file, view->control_points[i][j]);
+      if (!xyz || xyz->size() != 3) return false;
+      poles[i].push_back({(*xyz)[0], (*xyz)[1], (*xyz)[2]});
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], (*xyz)[k]), hi[k] = std::max(hi[k], (*xyz)[k]);
+    }
+  const double tol = collapsed_side_rel * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  auto same = [&](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]) <= tol;
+  };
+  const std::size_t nu = view->u_count(), nv = view->v_count();
+  auto row_collapsed = [&](std::size_t i) {
+    for (std::size_t j = 1; j < nv; ++j)
+      if (!same(poles[i][j], poles[i][0])) return false;
+    return true;
+  };
+  auto column_collapsed = [&](std::size_t j) {
+    for (std::size_t i = 1; i < nu; ++i)
+      if (!same(poles[i][j], poles[0][j])) return false;
+    return true;
+  };
+  return row_collapsed(0) || row_collapsed(nu - 1) || column_collapsed(0) || column_collapsed(nv - 1);
 }
 
 Result<void> splice_eligible(const Part21File& file, const References& refs, std::uint64_t id,

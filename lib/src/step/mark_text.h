@@ -40,6 +40,14 @@ struct EntityMaps {
 Result<void> splice_eligible(const Part21File& file, const References& refs, std::uint64_t id,
                              BsplineKind kind, const KnotVector& knots_u, const KnotVector* knots_v);
 
+/// Whether `id` is a B-spline surface entity with a side collapsed to a point (a first or last
+/// pole row or column whose poles coincide) and no PCURVE on it. OCCT's reader then projects every
+/// edge onto the surface, and where an edge ends on the collapsed side the parameter it picks
+/// depends on the parameterization: a marked file read with an extra degenerated edge on such
+/// faces (voron2__x40mm_fan_duct_for_E3D_ChimeraVx6, occt__trj7_b1-ec-214). Neither the surface
+/// nor an edge curve on it can be marked then.
+bool singular_without_pcurves(const Part21File& file, const References& refs, std::uint64_t id);
+
 /// One rewritten B-spline instance, kept to check the written file against.
 struct RewrittenEntity {
   BsplineView original;

@@ -75,6 +75,22 @@ std::uint64_t entity_id(const step::ReadModel& read, const brep::Primitive& p) {
   return 0;
 }
 
+// The surface entity of the primitive, or of a face along one of its edges, that has a collapsed
+// side and no pcurve (step::singular_without_pcurves); 0 when there is none.
+std::uint64_t singular_face_surface(const Loaded& l, const brep::Primitive& p, std::map<std::uint64_t, bool>& known) {
+  std::vector<TopoDS_Face> faces = p.faces;
+  if (p.kind == PrimitiveKind::curve)
+    for (const brep::EdgeUse& u : p.uses) faces.push_back(u.face);
+  for (const TopoDS_Face& f : faces)
+    if (const int* id = l.read.face_surface_id.Seek(step::topology_key(f))) {
+      auto it = known.find(std::uint64_t(*id));
+      if (it == known.end())
+        it = known.emplace(std::uint64_t(*id), step::singular_without_pcurves(l.file, l.refs, std::uint64_t(*id))).first;
+      if (it->second) return it->first;
+    }
+  return 0;
+}
+
 // Drops the primitives that the splice cannot rewrite alone (no entity, an entity shared with
 // another primitive, or one whose users depend on its parameterization), keeping slot order.
 // Both modes use the same primitives, so that a cover reads the same record whatever the mode.
@@ -86,6 +102,7 @@ void keep_spliceable(Loaded& l) {
   kept.survey.skipped = m.survey.skipped;
   kept.survey.record.model_size = m.survey.record.model_size;
   std::set<std::uint64_t> used;
+  std::map<std::uint64_t, bool> singular;  // surface entity -> singular_without_pcurves
   for (std::size_t i = 0; i < m.primitives.size(); ++i) {
     const brep::Primitive& p = m.primitives[i];
     const PrimitiveRecord& pr = m.survey.record.primitives[i];
@@ -97,6 +114,8 @@ void keep_spliceable(Loaded& l) {
     else if (auto ok = step::splice_eligible(l.file, refs, id, surface ? step::BsplineKind::surface : step::BsplineKind::curve,
                                              pr.u, surface ? &pr.v : nullptr); !ok)
       why = ok.error().message;
+    else if (const std::uint64_t s = singular_face_surface(l, p, singular))
+      why = "#" + std::to_string(s) + ": a side collapsed to a point and no pcurve (OCCT's reader projects onto it)";
     if (!why.empty()) {
       kept.survey.skipped.push_back({(surface ? "surface: " : "curve: ") + why, SkipReason::not_spliceable});
       continue;
