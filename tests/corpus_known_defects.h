@@ -16,8 +16,8 @@ inline const std::map<std::string, std::string>& corpus_known_defects() {
        "OCCT's healing adds a degenerated edge at a corner of the face on #5565 when it re-reads the marked file (130 -> 131 or 132 edges, symbol-dependent): the file's vertex lies 1.6e-6 off its curve's start, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
       {"occt__r0901_ec.stp",
        "OCCT's healing adds a degenerated edge at a corner of the face on #5206 when it re-reads the marked file (1136 -> 1137 edges): a file pcurve ends 3.75e-6 short of the LINE pcurve at u_max, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
-      {"soarm100__Wrist_Roll_Pitch_SO101.step",
-       "embed refuses: area drift 6e-10, volume drift 5e-9 above the integrator noise measured on the cover (1e-10); pointwise 1e-15"},
+      {"occt__trj3_s1-id-203.stp",
+       "embed refuses: BRepGProp's area of one marked face (face 12) differs by 1.4e-8 of the face between cover and stego at every eps down to 1e-14, with no noise left to explain it; pointwise 1e-16"},
   };
   return defects;
 }
