@@ -131,6 +131,38 @@ TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
   EXPECT_EQ(self.faces.identical, faces.size());
 }
 
+// Given the marked sample with every real rounded to 10 significant digits (a re-export with
+// fewer digits: most net fingerprints change), every face is still found the same by the
+// tolerant step, and no slotted net counts as added.
+TEST_F(FaceVerdicts, RoundedRealsChangeNoFace) {
+  const Cover cover = mark(path("duct.step"), path("marked-10.step"));
+  write_text(path("rounded.step"), test::round_reals(read_text(path("marked-10.step")), 10));
+  ASSERT_NE(read_text(path("rounded.step")), read_text(path("marked-10.step")));
+  const GeometryComparison g = compare(path("rounded.step"), cover);
+  expect_every_face_kept(g, cover);
+  EXPECT_EQ(g.added, 0u);
+  EXPECT_EQ(g.missing, 0u);
+}
+
+// The counts at the head of a B-spline print are the net's: degrees and pole counts, sorted.
+TEST_F(FaceVerdicts, BsplinePrintsCarryTheNetsDegreesAndPoleCounts) {
+  auto read = read_cover(path("duct.step"));
+  ASSERT_TRUE(read) << read.error().message;
+  std::size_t checked = 0;
+  for (const FacePrint& f : *read->record.faces) {
+    if (f.kind != SurfaceKind::bspline || !f.primitive) continue;
+    const PrimitiveRecord& p = read->record.primitives[*f.primitive];
+    const std::pair<std::int64_t, std::int64_t> u{p.u.degree, std::int64_t(p.u.pole_count() - p.repeated_u)},
+        v{p.v.degree, std::int64_t(p.v.pole_count() - p.repeated_v)};
+    const auto& [a, b] = std::minmax(u, v);
+    EXPECT_EQ((std::vector<std::int64_t>(f.surface.begin(), f.surface.begin() + 4)),
+              (std::vector<std::int64_t>{a.first, a.second, b.first, b.second}));
+    EXPECT_EQ(f.net, p.fingerprint);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 12u);
+}
+
 TEST_F(FaceVerdicts, RenumberedAndReorderedEntitiesChangeNoFace) {
   const Cover cover = mark(path("duct.step"), path("marked-r.step"));
   write_text(path("renumbered.step"), test::renumber_and_reverse(read_text(path("marked-r.step")), 100000));
@@ -320,6 +352,35 @@ TEST_F(FaceVerdictsOnARealFile, MarkedMovedAndDeleted) {
   EXPECT_EQ(deleted.faces.missing, 1u);
   EXPECT_EQ(deleted.faces.modified + deleted.faces.added, 0u);
   EXPECT_EQ(deleted.face_list[*plane].verdict, FaceVerdict::missing);
+}
+
+// Given an assembly whose parts are used several times (pyocccore as1: 31 of 53 part faces in up
+// to 8 instances), a marked copy keeps every face, and a copy with one instance fewer (its
+// CONTEXT_DEPENDENT_SHAPE_REPRESENTATION deleted) has that part's faces modified, nothing missing.
+TEST_F(FaceVerdictsOnARealFile, AnAssemblyWithOneInstanceFewer) {
+  const fs::path file = fs::path(KNOTMARK_CORPUS_DIR) / "pyocccore__as1-oc-214.stp";
+  if (!fs::exists(file)) GTEST_SKIP() << "corpus file absent: " << file;
+  const Cover cover = mark(file, path("as1-marked.step"));
+  ASSERT_TRUE(cover.record.faces);
+  const auto& faces = *cover.record.faces;
+  EXPECT_GT(std::count_if(faces.begin(), faces.end(), [](const FacePrint& f) { return f.instances > 1; }), 0);
+  expect_every_face_kept(compare(path("as1-marked.step"), cover), cover);
+
+  std::string text = read_text(path("as1-marked.step"));
+  const std::size_t at = text.find("CONTEXT_DEPENDENT_SHAPE_REPRESENTATION");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t begin = text.rfind('\n', at) + 1, end = text.find(';', at) + 1;
+  text.erase(begin, end - begin);
+  write_text(path("as1-fewer.step"), text);
+  const GeometryComparison g = compare(path("as1-fewer.step"), cover);
+  EXPECT_GT(g.faces.modified, 0u);
+  EXPECT_EQ(g.faces.missing + g.faces.added, 0u);
+  for (const FaceComparison& f : g.face_list) {
+    if (f.verdict != FaceVerdict::modified) continue;
+    const std::uint32_t n = faces[*f.cover_face].instances;
+    EXPECT_GT(n, 1u);
+    EXPECT_EQ(f.why, "assembly instances " + std::to_string(n) + " -> " + std::to_string(n - 1));
+  }
 }
 
 }  // namespace
