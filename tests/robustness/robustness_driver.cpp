@@ -26,6 +26,7 @@ using namespace knotmark::robust;
 
 int usage() {
   std::cerr << "usage: knotmark-robustness run COVER --work DIR --out RESULTS.tsv [--other COVER2] [--max-embed S] [--attacks ID,ID...]\n"
+            << "       knotmark-robustness attack ID MARKED ORIGINAL OUT\n"
                "       knotmark-robustness report --out ROBUSTNESS.md [--analysis FILE] [--command CMD] RESULTS.tsv...\n";
   return 1;
 }
@@ -235,6 +236,16 @@ int report(int argc, char** argv) {
   return md ? 0 : 6;
 }
 
+/// One attack on one file, for trying the CLI on it: attack ID MARKED ORIGINAL OUT.
+int attack_one(int argc, char** argv) {
+  if (argc != 6) return usage();
+  const Attack* attack = find_attack(argv[2]);
+  if (!attack) return usage();
+  auto applied = attack->apply({argv[3], argv[4], 1}, argv[5]);
+  if (!applied) std::cerr << applied.error().message << '\n';
+  return applied ? 0 : 6;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -243,5 +254,6 @@ int main(int argc, char** argv) {
   const std::string mode = argv[1];
   if (mode == "run") return run(argc, argv);
   if (mode == "report") return report(argc, argv);
+  if (mode == "attack") return attack_one(argc, argv);
   return usage();
 }
