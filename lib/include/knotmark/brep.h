@@ -39,6 +39,9 @@ enum class SkipReason : std::uint8_t {
   /// The STEP splice cannot rewrite its entity alone (no entity of its own, an entity shared
   /// with another primitive, or users that depend on its parameterization).
   not_spliceable,
+  /// An edge whose pcurve crosses its wire (another edge, or itself) away from the vertices: the
+  /// face's BRepCheck verdict then depends on where the intersector lands, which a curve map moves.
+  crossing_wire,
 };
 const char* to_string(SkipReason reason) noexcept;
 
@@ -141,6 +144,10 @@ struct SlotReading {
 /// Reads every slot of `record` from `stego`.  Errors: invalid_argument (null shape), internal.
 Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS_Shape& stego,
                                          const OffsetCode& code);
+/// The same, pairing nets under the `choice`-th equally good registration of a moved suspect
+/// (0: the preferred one); `choices` receives how many there are (1 when there is no doubt).
+Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS_Shape& stego,
+                                         const OffsetCode& code, std::size_t choice, std::size_t& choices);
 /// The same, building the record from the cover shape first.
 Result<std::vector<SlotReading>> extract(const TopoDS_Shape& cover, const TopoDS_Shape& stego,
                                          const OffsetCode& code);

@@ -77,6 +77,22 @@ std::uint64_t entity_id(const step::ReadModel& read, const brep::Primitive& p) {
   return 0;
 }
 
+// The surface entity of the primitive, or of a face along one of its edges, that has a collapsed
+// side and no pcurve (step::singular_without_pcurves); 0 when there is none.
+std::uint64_t singular_face_surface(const Loaded& l, const brep::Primitive& p, std::map<std::uint64_t, bool>& known) {
+  std::vector<TopoDS_Face> faces = p.faces;
+  if (p.kind == PrimitiveKind::curve)
+    for (const brep::EdgeUse& u : p.uses) faces.push_back(u.face);
+  for (const TopoDS_Face& f : faces)
+    if (const int* id = l.read.face_surface_id.Seek(step::topology_key(f))) {
+      auto it = known.find(std::uint64_t(*id));
+      if (it == known.end())
+        it = known.emplace(std::uint64_t(*id), step::singular_without_pcurves(l.file, l.refs, std::uint64_t(*id))).first;
+      if (it->second) return it->first;
+    }
+  return 0;
+}
+
 // Drops the primitives that the splice cannot rewrite alone (no entity, an entity shared with
 // another primitive, or one whose users depend on its parameterization), keeping slot order.
 // Both modes use the same primitives, so that a cover reads the same record whatever the mode.
@@ -88,6 +104,7 @@ void keep_spliceable(Loaded& l) {
   kept.survey.skipped = m.survey.skipped;
   kept.survey.record.model_size = m.survey.record.model_size;
   std::set<std::uint64_t> used;
+  std::map<std::uint64_t, bool> singular;  // surface entity -> singular_without_pcurves
   for (std::size_t i = 0; i < m.primitives.size(); ++i) {
     const brep::Primitive& p = m.primitives[i];
     const PrimitiveRecord& pr = m.survey.record.primitives[i];
@@ -99,6 +116,8 @@ void keep_spliceable(Loaded& l) {
     else if (auto ok = step::splice_eligible(l.file, refs, id, surface ? step::BsplineKind::surface : step::BsplineKind::curve,
                                              pr.u, surface ? &pr.v : nullptr); !ok)
       why = ok.error().message;
+    else if (const std::uint64_t s = singular_face_surface(l, p, singular))
+      why = "#" + std::to_string(s) + ": a side collapsed to a point and no pcurve (OCCT's reader projects onto it)";
     if (!why.empty()) {
       kept.survey.skipped.push_back({(surface ? "surface: " : "curve: ") + why, SkipReason::not_spliceable});
       continue;
@@ -405,6 +424,25 @@ Result<Suspect> Suspect::read(const fs::path& path) {
   });
 }
 
+namespace {
+
+/// At most this many equally good registrations of a moved symmetric suspect are tried (each is
+/// one more MAC check: the chance of a false mark stays ~8·2^-64).
+constexpr std::size_t max_registration_choices = 8;
+
+Result<std::vector<SlotEvidence>> read_slots_under(const Suspect& suspect, const Cover& cover, const MarkOptions& options,
+                                                   std::size_t choice, std::size_t& choices) {
+  auto readings = extract(cover.record, SuspectAccess::shape(suspect), options.code, choice, choices);
+  if (!readings) return Unexpected(readings.error());
+  std::vector<SlotEvidence> out;
+  out.reserve(readings->size());
+  for (const SlotReading& r : *readings)
+    out.push_back({r.symbol, r.erasure == Erasure::none ? "" : to_string(r.erasure), r.offset_rel, r.residual});
+  return out;
+}
+
+}  // namespace
+
 Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover, const MarkOptions& given) {
   const MarkOptions options = normalised(given);
   auto readings = extract(cover.record, SuspectAccess::shape(suspect), options.code);
@@ -418,13 +456,20 @@ Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover
 
 Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key, const MarkOptions& given) {
   const MarkOptions options = normalised(given);
-  auto evidence = read_slots(suspect, cover, options);
-  if (!evidence) return Unexpected(evidence.error());
-  std::vector<std::optional<std::uint32_t>> symbols;
-  for (const SlotEvidence& e : *evidence) symbols.push_back(e.symbol);
-  auto decoded = decode(symbols, key, cover.fingerprint, options.codec);
-  if (!decoded) return Unexpected(decoded.error());
-  return Extraction{std::move(*decoded), std::move(*evidence)};
+  std::size_t choices = 1;
+  Result<Extraction> first = fail(Errc::no_valid_mark, "no reading");
+  // A moved symmetric part pairs its nets in several equally good ways; the MAC picks the right one.
+  for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
+    auto evidence = read_slots_under(suspect, cover, options, choice, choices);
+    if (!evidence) return Unexpected(evidence.error());
+    std::vector<std::optional<std::uint32_t>> symbols;
+    for (const SlotEvidence& e : *evidence) symbols.push_back(e.symbol);
+    auto decoded = decode(symbols, key, cover.fingerprint, options.codec);
+    if (decoded) return Extraction{std::move(*decoded), std::move(*evidence)};
+    if (decoded.error().code != Errc::no_valid_mark) return Unexpected(decoded.error());
+    if (choice == 0) first = Unexpected(decoded.error());
+  }
+  return first;
 }
 
 const char* to_string(FaceVerdict verdict) noexcept {
@@ -545,20 +590,28 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
   }
   // Every B-spline net of the suspect, printed at the cover's scale, against every net the cover
   // had (those with slots and those without): a net in neither is added, one of the cover's
-  // unmarked nets that the suspect lacks is missing.
+  // unmarked nets that the suspect lacks is missing. A net that the matcher paired with a slotted
+  // primitive (also through its tolerant fallback, so after rounding) is never added.
   std::multiset<Fingerprint> suspect_nets;
-  {
-    const TopoDS_Shape& shape = SuspectAccess::shape(suspect);
-    const brep::StegoNets nets = brep::all_nets(shape);
+  auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
+    const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
+    std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
+    for (const auto& m : brep::match(cover.record, nets))
+      if (m) paired[m->stego_index] = true;
     const double size = cover.record.model_size;
-    for (const auto& n : nets.surfaces) suspect_nets.insert(brep::print_surface(*n, size).fingerprint);
-    for (const auto& n : nets.curves) suspect_nets.insert(brep::print_curve(*n, size).fingerprint);
-  }
+    for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
+      if (!paired[i]) suspect_nets.insert(brep::print_surface(*nets.surfaces[i], size).fingerprint);
+    for (std::size_t i = 0; i < nets.curves.size(); ++i)
+      if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
+    return {};
+  });
+  if (!nets_ok) return Unexpected(nets_ok.error());
   std::multiset<Fingerprint> cover_nets(cover.record.unmarked_nets.begin(), cover.record.unmarked_nets.end());
   for (const Fingerprint& f : cover.record.unmarked_nets) out.missing += !suspect_nets.count(f);
+  // A further copy of a slotted net is no news either: the record keeps a slotted net's
+  // fingerprint once, and leaves its duplicates out of unmarked_nets.
   for (const PrimitiveRecord& p : cover.record.primitives) cover_nets.insert(p.fingerprint);
-  for (const Fingerprint& f : suspect_nets)
-    out.added += !cover_nets.count(f);
+  for (const Fingerprint& f : suspect_nets) out.added += !cover_nets.count(f);
   if (!cover.record.faces) return out;  // a record from before face prints: primitives only
   auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
     compare_faces(suspect, cover, verdict, out);
