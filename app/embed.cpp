@@ -1,5 +1,7 @@
 // knotmark embed IN -o OUT --key KEY (--message TEXT | --message-hex HEX): marks a STEP file.
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "cli.h"
 #include "knotmark/registry.h"
@@ -7,6 +9,14 @@
 #include "payload.h"
 
 namespace knotmark::app {
+
+namespace {
+std::string join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : separator) + p;
+  return out;
+}
+}  // namespace
 
 void add_embed(CLI::App& app, Runner& run) {
   struct Options {
@@ -75,6 +85,8 @@ void add_embed(CLI::App& app, Runner& run) {
                     {"erasures_survived", summary->robustness.erasures_survived},
                     {"errors_survived", summary->robustness.errors_survived},
                     {"redundancy", redundancy},
+                    {"slots_unmarked", summary->slots_unmarked},
+                    {"unmarked_reasons", summary->unmarked_reasons},
                     {"max_deviation_rel", summary->check.max_deviation_rel},
                     {"area_drift_rel", summary->check.area_drift_rel},
                     {"volume_drift_rel", summary->check.volume_drift_rel},
@@ -94,6 +106,10 @@ void add_embed(CLI::App& app, Runner& run) {
                   << "  redundancy        survives " << summary->robustness.erasures_survived
                   << " lost slots (" << int(redundancy * 100 + 0.5) << " %) or "
                   << summary->robustness.errors_survived << " wrong ones\n"
+                  << (summary->slots_unmarked == 0 ? std::string()
+                                                    : "  left unmarked     " + std::to_string(summary->slots_unmarked) +
+                                                          " slots (read as erasures, counted above): " +
+                                                          join(summary->unmarked_reasons, "; ") + "\n")
                   << "  max deviation     " << summary->check.max_deviation_rel << " of the model size\n"
                   << "  area, volume      drift " << summary->check.area_drift_rel << ", "
                   << summary->check.volume_drift_rel << "; B-rep "

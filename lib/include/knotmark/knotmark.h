@@ -70,7 +70,12 @@ struct Exactness {
 struct EmbedSummary {
   Cover cover;
   std::size_t slots = 0;
-  Robustness robustness;
+  Robustness robustness;            ///< with the unmarked slots counted as lost
+  /// Slots left unmarked (wet paper) because their faces failed the exactness check when marked;
+  /// the decoder reads them as erasures. One reason per face, e.g. "2 slots: face 25 invalid when
+  /// marked (SelfIntersectingWire)".
+  std::size_t slots_unmarked = 0;
+  std::vector<std::string> unmarked_reasons;
   Exactness check;                  ///< of the in-memory mark
   std::size_t instances_rewritten = 0;
   std::size_t instances_appended = 0;

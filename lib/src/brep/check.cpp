@@ -35,6 +35,7 @@
 #include <utility>
 #include <cmath>
 #include <sstream>
+#include <functional>
 #include <future>
 
 #include "brep/embed_model.h"
@@ -310,7 +311,46 @@ std::string invalidity(const BRepCheck_Analyzer& analyzer, const TopoDS_Shape& s
   return os.str();
 }
 
+/// The BRepCheck statuses that `analyzer` found on `face` or on its wires, edges and vertices
+/// (their own, and those in the context of this face); empty when there are none.
+std::string face_failures(const BRepCheck_Analyzer& analyzer, const TopoDS_Face& face) {
+  std::ostringstream os;
+  auto add = [&](const BRepCheck_ListOfStatus& list) {
+    for (BRepCheck_ListOfStatus::Iterator it(list); it.More(); it.Next())
+      if (it.Value() != BRepCheck_NoError) BRepCheck::Print(it.Value(), os);
+  };
+  auto visit = [&](const TopoDS_Shape& sub) {
+    Handle(BRepCheck_Result) res;
+    try {
+      res = analyzer.Result(sub);
+    } catch (const Standard_Failure&) {
+      return;  // not analysed
+    }
+    if (res.IsNull()) return;
+    add(res->Status());
+    for (res->InitContextIterator(); res->MoreShapeInContext(); res->NextShapeInContext())
+      if (sub.IsSame(face) || res->ContextualShape().IsSame(face)) add(res->StatusOnShape());
+  };
+  visit(face);
+  for (TopAbs_ShapeEnum type : {TopAbs_WIRE, TopAbs_EDGE, TopAbs_VERTEX}) {
+    TopTools_IndexedMapOfShape subs;
+    TopExp::MapShapes(face, type, subs);
+    for (int i = 1; i <= subs.Extent(); ++i) visit(subs(i));
+  }
+  std::string out = os.str();
+  std::replace(out.begin(), out.end(), '\n', ' ');
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+std::function<bool(int)>& check_fault() {
+  static std::function<bool(int)> fault;
+  return fault;
+}
+
 }  // namespace
+
+void brep::set_check_fault_for_testing(std::function<bool(int face)> fault) { check_fault() = std::move(fault); }
 
 bool MarkCheck::passed() const noexcept {
   return geometry_passed() && area_drift_rel <= property_tolerance_rel && volume_drift_rel <= property_tolerance_rel;
@@ -372,7 +412,35 @@ std::vector<brep::Primitive> cover_primitives(const brep::Model& marked, const T
   return out;
 }
 
-Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const brep::Model* marked) {
+/// The primitives of `marked` that a face of the marked shape uses: its surface's, and the curves
+/// of its edges.
+class PrimitivesOfFaces {
+ public:
+  explicit PrimitivesOfFaces(const brep::Model& marked) {
+    for (std::size_t i = 0; i < marked.primitives.size(); ++i) {
+      const brep::Primitive& p = marked.primitives[i];
+      for (const TopoDS_Face& f : p.faces) of_[f.TShape().get()] = i;
+      for (const TopoDS_Edge& e : p.edges) of_[e.TShape().get()] = i;
+    }
+  }
+  std::vector<std::size_t> operator()(const TopoDS_Face& face) const {
+    std::vector<std::size_t> out;
+    auto add = [&](const TopoDS_Shape& s) {
+      if (auto it = of_.find(s.TShape().get()); it != of_.end() &&
+          std::find(out.begin(), out.end(), it->second) == out.end())
+        out.push_back(it->second);
+    };
+    add(face);
+    for (TopExp_Explorer x(face, TopAbs_EDGE); x.More(); x.Next()) add(x.Current());
+    return out;
+  }
+
+ private:
+  std::map<const TopoDS_TShape*, std::size_t> of_;
+};
+
+Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const brep::Model* marked,
+                        std::vector<brep::FaceBlame>* blame) {
   return occt::guarded("check_mark", [&]() -> Result<MarkCheck> {
     if (cover.IsNull() || stego.IsNull()) return fail(Errc::invalid_argument, "check_mark: null shape");
     MarkCheck c;
@@ -437,7 +505,27 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     c.valid_before = BRepCheck_Analyzer(checked0).IsValid();
     const BRepCheck_Analyzer after(checked1);
     c.valid_after = after.IsValid();
-    if (c.valid_before && !c.valid_after) c.invalid_after = invalidity(after, stego);
+    std::vector<bool> faulty(changed1.size(), false);  // by the test hook
+    std::string faults;
+    if (corresponds && check_fault())
+      for (std::size_t k = 0; k < changed1.size(); ++k) {
+        const int index = f1.FindIndex(changed1[k]);
+        if (!check_fault()(index)) continue;
+        faulty[k] = true;
+        c.valid_after = false;
+        faults += "FACE " + std::to_string(index) + ": test fault; ";
+      }
+    if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
+    std::optional<PrimitivesOfFaces> primitives_of;
+    if (blame && marked && corresponds) primitives_of.emplace(*marked);
+    if (primitives_of && c.valid_before && !c.valid_after)
+      for (std::size_t k = 0; k < changed1.size(); ++k) {
+        const std::string failures = faulty[k] ? std::string("test fault") : face_failures(after, changed1[k]);
+        if (failures.empty()) continue;
+        const int index = f1.FindIndex(changed1[k]);
+        blame->push_back({brep::FaceBlame::Kind::invalid, index, "face " + std::to_string(index) +
+                          " invalid when marked (" + failures + ")", (*primitives_of)(changed1[k])});
+      }
 
     // Area and volume: the totals at OCCT's fixed Gauss order (they are only the denominators),
     // the changed faces adaptively on both sides; unchanged faces cancel exactly.
@@ -550,6 +638,21 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     c.area_noise_rel = std::max(moved(first0, i0, &FaceIntegrals::area, area_scale), moved(first1, i1, &FaceIntegrals::area, area_scale));
     c.volume_noise_rel = with_volume ? std::max(moved(first0, i0, &FaceIntegrals::volume, volume_scale),
                                                 moved(first1, i1, &FaceIntegrals::volume, volume_scale)) : 0.0;
+    // The faces that carry a drift still above the bound, for the caller that can leave them unmarked.
+    if (primitives_of && (c.area_drift_rel > property_tolerance_rel || c.volume_drift_rel > property_tolerance_rel)) {
+      std::vector<bool> pick(i0.size(), false);
+      if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
+      if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
+      for (std::size_t k = 0; k < pick.size(); ++k) {
+        if (!pick[k]) continue;
+        const int index = f1.FindIndex(changed1[k]);
+        std::ostringstream why;
+        why << "face " << index << " area drift " << std::abs(i1[k].area - i0[k].area) / area_scale;
+        if (with_volume) why << ", volume drift " << std::abs(i1[k].volume - i0[k].volume) / volume_scale;
+        why << " when marked";
+        blame->push_back({brep::FaceBlame::Kind::drift, index, why.str(), (*primitives_of)(changed1[k])});
+      }
+    }
     double da = 0, dv = 0;
     for (std::size_t k = 0; k < i0.size(); ++k) {
       da += i1[k].area - i0[k].area;
@@ -685,10 +788,13 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
 
 }  // namespace
 
-Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& stego) { return check(cover, stego, nullptr); }
+Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& stego) {
+  return check(cover, stego, nullptr, nullptr);
+}
 
-Result<MarkCheck> brep::check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Model& marked) {
-  return check(cover, stego, &marked);
+Result<MarkCheck> brep::check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Model& marked,
+                                           std::vector<FaceBlame>* blame) {
+  return check(cover, stego, &marked, blame);
 }
 
 }  // namespace knotmark

@@ -3,7 +3,10 @@
 // narrow the primitives first (the STEP splice keeps only those whose entity it can rewrite).
 
 #include <cstdint>
+#include <functional>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "brep/model.h"
 
@@ -13,9 +16,29 @@ namespace knotmark::brep {
 Result<EmbedReport> embed_model(const Model& model, TopoDS_Shape& shape, std::span<const std::uint32_t> symbols,
                                 const OffsetCode& code);
 
+/// A changed face that a failed figure of the check belongs to, and the primitives of `model`
+/// that changed it (its surface's and its edges' curves'): leaving those unmarked leaves the face
+/// bit-identical to the cover's.
+struct FaceBlame {
+  enum class Kind : std::uint8_t { invalid, drift } kind = Kind::invalid;
+  int face = 0;                          ///< index in TopExp::MapShapes(shape, TopAbs_FACE), from 1
+  std::string why;                       ///< e.g. "invalid when marked (SelfIntersectingWire)"
+  std::vector<std::size_t> primitives;   ///< indices into model.primitives
+};
+
 /// check_mark(cover, shape) after embed_model(model, shape, ...), with `cover` a deep copy of the
 /// shape taken before: the primitives compared are those of `model` (its record is the cover's),
-/// so the cover is not discovered again. Errors as check_mark.
-Result<MarkCheck> check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& shape, const Model& model);
+/// so the cover is not discovered again. When `blame` is given and the topologies correspond, it
+/// receives the changed faces that are invalid after the mark (kind invalid), and, when the area
+/// or volume drift exceeds 1e-10, the faces that carry it (kind drift: the largest disagreements
+/// until the rest is at most a tenth of the bound); nothing is computed for it when the check
+/// passes. Errors as check_mark.
+Result<MarkCheck> check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& shape, const Model& model,
+                                     std::vector<FaceBlame>* blame = nullptr);
+
+/// Test hook: while set, check_marked_model treats every changed face of the marked shape for
+/// which it returns true (argument: its TopExp face index, from 1) as invalid after the mark.
+/// Not thread-safe; for tests only.
+void set_check_fault_for_testing(std::function<bool(int face)> fault);
 
 }  // namespace knotmark::brep

@@ -11,7 +11,9 @@
 #include <sodium.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <unistd.h>
 
@@ -216,13 +218,48 @@ struct Spliced {
   std::size_t rewritten = 0, appended = 0;
 };
 
-Result<Spliced> splice(const Loaded& l, const EmbedReport& report) {
+/// The primitives of a load that one marking attempt marks: all but those left unmarked (wet
+/// paper: their slots keep the cover's knots and weights, which the decoder reads as erasures).
+struct Marking {
+  brep::Model model;                     ///< the marked primitives and their slots, in record order
+  std::vector<std::uint64_t> entity_of;  ///< per primitive of `model`: its STEP entity #id
+  std::vector<std::uint32_t> symbols;    ///< per slot of `model`
+  std::size_t slots_unmarked = 0;
+};
+
+Marking marking_without(const Loaded& l, const std::vector<bool>& unmarked, std::span<const std::uint32_t> symbols) {
+  const brep::Model& m = l.model;
+  Marking out;
+  out.model.survey.skipped = m.survey.skipped;
+  out.model.survey.record.model_size = m.survey.record.model_size;
+  std::vector<std::size_t> new_index(m.primitives.size(), SIZE_MAX);
+  for (std::size_t i = 0; i < m.primitives.size(); ++i) {
+    if (unmarked[i]) continue;
+    new_index[i] = out.model.primitives.size();
+    out.model.primitives.push_back(m.primitives[i]);
+    out.model.survey.record.primitives.push_back(m.survey.record.primitives[i]);
+    out.entity_of.push_back(l.entity_of[i]);
+  }
+  for (std::size_t k = 0; k < m.survey.record.slots.size(); ++k) {
+    const SlotRecord& s = m.survey.record.slots[k];
+    if (new_index[s.primitive] == SIZE_MAX) {
+      ++out.slots_unmarked;
+      continue;
+    }
+    out.model.survey.record.slots.push_back({s.kind, new_index[s.primitive]});
+    (s.kind == SlotKind::curve ? out.model.survey.curve_slots : out.model.survey.surface_slots) += 1;
+    out.symbols.push_back(symbols[k]);
+  }
+  return out;
+}
+
+Result<Spliced> splice(const Loaded& l, const Marking& marking, const EmbedReport& report) {
   std::map<std::uint64_t, step::EntityMaps> surfaces;
   std::map<std::uint64_t, MobiusMap> curves;
-  const CoverRecord& record = l.model.survey.record;
+  const CoverRecord& record = marking.model.survey.record;
   for (std::size_t k = 0; k < record.slots.size(); ++k) {
     const SlotRecord& slot = record.slots[k];
-    const std::uint64_t id = l.entity_of[slot.primitive];
+    const std::uint64_t id = marking.entity_of[slot.primitive];
     if (slot.kind == SlotKind::curve) curves[id] = report.maps[k];
     else if (slot.kind == SlotKind::surface_u) surfaces[id].u = report.maps[k];
     else surfaces[id].v = report.maps[k];
@@ -254,6 +291,51 @@ constexpr double noise_allowance = 2.0;
 bool accepted(const MarkCheck& c) {
   auto within = [](double drift, double noise) { return drift <= 1e-10 || drift <= noise_allowance * noise; };
   return c.geometry_passed() && within(c.area_drift_rel, c.area_noise_rel) && within(c.volume_drift_rel, c.volume_noise_rel);
+}
+
+/// At most this many markings of one file (the first, and re-marks with more slots left unmarked).
+constexpr int max_marking_attempts = 4;
+
+/// The index in l.model of primitive `p` of a marking of `l`.
+std::size_t marking_index_to_load(const Marking& m, const Loaded& l, std::size_t p) {
+  if (p >= m.model.primitives.size()) return SIZE_MAX;
+  const std::uint64_t id = m.entity_of[p];  // unique per primitive (keep_spliceable)
+  for (std::size_t i = 0; i < l.entity_of.size(); ++i)
+    if (l.entity_of[i] == id) return i;
+  return SIZE_MAX;
+}
+
+/// What a mark with `unmarked` slots already erased still survives: those slots count as lost.
+/// (Aimed erasures: each lost slot takes one from the guaranteed figures; the random figures are
+/// lowered by the same count, a slight overstatement when the unmarked slots share a block.)
+Robustness less_erasures(Robustness r, std::size_t unmarked) {
+  auto minus = [&](std::size_t x) { return x > unmarked ? x - unmarked : 0; };
+  r.erasures_survived = minus(r.erasures_survived);
+  r.random_erasures_survived = minus(r.random_erasures_survived);
+  r.errors_survived = std::min(r.errors_survived, r.erasures_survived / 2);  // an error costs two erasures
+  r.random_errors_survived = std::min(r.random_errors_survived, r.random_erasures_survived / 2);
+  return r;
+}
+
+/// Refuses a mark whose unmarked slots the code could not lose with the caller's margin: beyond
+/// the guaranteed erasures always, below min_redundancy unless low redundancy is accepted.
+Result<void> erasure_budget(std::size_t unmarked, std::size_t slots, const Robustness& full, const CodecParams& codec,
+                            const std::vector<std::string>& reasons) {
+  std::string why;
+  for (const std::string& r : reasons) why += "; " + r;
+  const std::string head = std::to_string(unmarked) + " of " + std::to_string(slots) +
+                           " slots would be left unmarked (their faces fail the exactness check when marked" + why + ")";
+  if (unmarked > full.erasures_survived)
+    return fail(Errc::low_redundancy, head + ", more than the " + std::to_string(full.erasures_survived) +
+                                          " the code can lose for this message; try a shorter message or another key");
+  const Robustness left = less_erasures(full, unmarked);
+  const auto required = std::size_t(std::ceil(codec.min_redundancy * double(slots) - 1e-9));
+  if (left.random_erasures_survived < required && !codec.accept_low_redundancy)
+    return fail(Errc::low_redundancy, head + ": the mark would then survive the loss of " +
+                                          std::to_string(left.random_erasures_survived) + " more slots, fewer than the " +
+                                          std::to_string(required) + " required (min_redundancy); pass "
+                                          "--accept-low-redundancy, a shorter message or another key");
+  return {};
 }
 
 Exactness exactness_of(const MarkCheck& c) {
@@ -330,19 +412,67 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   auto symbols = encode(payload, key, summary.cover.fingerprint, summary.slots, options.codec);
   if (!symbols) return Unexpected(symbols.error());
 
-  auto marked = occt::guarded("marking the shape", [&]() -> Result<EmbedReport> {
-    auto cover_shape = deep_copy(l.read.shape);
-    if (!cover_shape) return Unexpected(cover_shape.error());
-    auto report = brep::embed_model(l.model, l.read.shape, *symbols, options.code);
-    if (!report) return Unexpected(report.error());
-    auto check = brep::check_marked_model(*cover_shape, l.read.shape, l.model);
-    if (!check) return Unexpected(check.error());
-    summary.check = exactness_of(*check);
-    if (!summary.check.passed)
-      return fail(Errc::internal, "the marked shape failed its exactness check: " + check->summary());
-    return report;
-  });
+  // Wet paper: when a figure of the check fails on some faces, the primitives that changed those
+  // faces are left unmarked (the decoder reads their slots as erasures) and the file is marked
+  // again from a fresh read, a bounded number of times, while the code can still lose those slots.
+  std::vector<bool> unmarked(l.model.primitives.size(), false);
+  Marking marking;
+  auto marked = Result<EmbedReport>(fail(Errc::internal, "not marked"));
+  for (int attempt = 0;; ++attempt) {
+    if (attempt > 0) {
+      // The failed attempt changed the shape in place: read the cover again.
+      auto again = load(in, options.code, reexport);
+      if (!again) return Unexpected(again.error());
+      if (again->model.survey.record.slots.size() != record.slots.size())
+        return fail(Errc::internal, in.string() + ": a second read found other slots");
+      l = std::move(*again);
+    }
+    marking = marking_without(l, unmarked, *symbols);
+    std::vector<brep::FaceBlame> blame;
+    std::optional<MarkCheck> last_check;
+    marked = occt::guarded("marking the shape", [&]() -> Result<EmbedReport> {
+      auto cover_shape = deep_copy(l.read.shape);
+      if (!cover_shape) return Unexpected(cover_shape.error());
+      auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
+      if (!report) return Unexpected(report.error());
+      auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, &blame);
+      if (!check) return Unexpected(check.error());
+      last_check = *check;
+      summary.check = exactness_of(*check);
+      if (!summary.check.passed)
+        return fail(Errc::internal, "the marked shape failed its exactness check: " + check->summary());
+      return report;
+    });
+    if (marked || !last_check || blame.empty()) break;
+    // Only the figures that failed are blamed: validity, else the drift beyond its allowance; a
+    // failure of another figure (a deviation, a raised tolerance) is not attributed to faces.
+    const bool geometry_failed = last_check->valid_before && !last_check->valid_after;
+    if (!geometry_failed && !last_check->geometry_passed()) break;
+    std::vector<std::string> reasons;
+    std::size_t newly = 0;
+    for (const brep::FaceBlame& b : blame) {
+      if ((b.kind == brep::FaceBlame::Kind::invalid) != geometry_failed) continue;
+      std::size_t slots_here = 0;
+      for (std::size_t p : b.primitives) {
+        const std::size_t original = marking_index_to_load(marking, l, p);
+        if (original == SIZE_MAX || unmarked[original]) continue;
+        unmarked[original] = true;
+        for (const SlotRecord& s : record.slots) slots_here += s.primitive == original;
+      }
+      if (slots_here == 0) continue;
+      newly += slots_here;
+      summary.unmarked_reasons.push_back(std::to_string(slots_here) + (slots_here == 1 ? " slot: " : " slots: ") + b.why);
+    }
+    if (newly == 0 || attempt + 1 >= max_marking_attempts)
+      return fail(Errc::internal, marked.error().message +
+                                      (newly == 0 ? "" : " (after " + std::to_string(attempt + 1) + " attempts leaving slots unmarked)"));
+    const std::size_t unmarked_slots = marking_without(l, unmarked, *symbols).slots_unmarked;
+    if (auto ok = erasure_budget(unmarked_slots, summary.slots, summary.robustness, options.codec, summary.unmarked_reasons); !ok)
+      return Unexpected(ok.error());
+  }
   if (!marked) return Unexpected(marked.error());
+  summary.slots_unmarked = marking.slots_unmarked;
+  summary.robustness = less_erasures(summary.robustness, marking.slots_unmarked);
 
   Spliced written;
   if (reexport) {
@@ -352,7 +482,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
     if (!bytes) return Unexpected(bytes.error());
     written.bytes = std::move(*bytes);
   } else {
-    auto spliced = splice(l, *marked);
+    auto spliced = splice(l, marking, *marked);
     if (!spliced) return Unexpected(spliced.error());
     written = std::move(*spliced);
   }
