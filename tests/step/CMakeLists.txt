@@ -23,3 +23,10 @@ knotmark_test(step_pipeline_tests PREFIX "step." SOURCES pipeline_corpus_test.cp
 knotmark_test(step_faces_tests PREFIX "step." SOURCES faces_test.cpp LIBS knotmark::knotmark)
 target_compile_definitions(step_faces_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
 add_dependencies(step_faces_tests knotmark_sample_model)
+
+# Wet paper: slots of faces that fail the exactness check when marked are left unmarked (a test
+# hook forces the failure on the generated sample; two corpus files with real keys, skipped
+# without the corpus).
+knotmark_test(step_wet_paper_tests PREFIX "step." SOURCES wet_paper_test.cpp LIBS knotmark::knotmark)
+target_compile_definitions(step_wet_paper_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
+add_dependencies(step_wet_paper_tests knotmark_sample_model)

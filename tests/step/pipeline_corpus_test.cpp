@@ -162,9 +162,10 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
     auto extraction = extract(*suspect, *cover_record, key, options);
     if (!require(bool(extraction), "no mark extracted: " + (extraction ? std::string() : extraction.error().message))) return;
     require(extraction->decoded.payload == payload, "wrong payload");
-    require(extraction->decoded.erasures == 0 && extraction->decoded.corrected == 0,
-            std::to_string(extraction->decoded.erasures) + " erased and " + std::to_string(extraction->decoded.corrected) +
-                " corrected slots");
+    // Only the slots that the embed left unmarked (wet paper) read as erasures.
+    require(extraction->decoded.erasures == summary->slots_unmarked && extraction->decoded.corrected == 0,
+            std::to_string(extraction->decoded.erasures) + " erased (" + std::to_string(summary->slots_unmarked) +
+                " left unmarked) and " + std::to_string(extraction->decoded.corrected) + " corrected slots");
   }();
 
   if (problems.empty()) return;
