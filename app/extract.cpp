@@ -59,7 +59,7 @@ void add_extract(CLI::App& app, Runner& run) {
         std::cout << message << '\n';
         std::cerr << "knotmark: " << decoded.slots.size() << " slots, " << decoded.erasures << " erased, "
                   << decoded.corrected << " corrected"
-                  << (found->mark ? ", recipient '" + found->mark->recipient + "'" : std::string()) << '\n';
+                  << (found->mark && !found->mark->recipient.empty() ? ", recipient '" + found->mark->recipient + "'" : std::string()) << '\n';
       }
       return int(exit_ok);
     };

@@ -103,7 +103,7 @@ void add_verify(CLI::App& app, Runner& run) {
       std::string verdict = !marked ? "NO VALID MARK under this key"
                             : same  ? "MARKED COPY of " + found->cover.source_name + ", geometry identical"
                                     : "MARKED, but the geometry DIFFERS from " + found->cover.source_name;
-      if (marked && found->mark) verdict += " (recipient '" + found->mark->recipient + "')";
+      if (marked && found->mark && !found->mark->recipient.empty()) verdict += " (recipient '" + found->mark->recipient + "')";
       if (json) {
         nlohmann::json doc = {{"ok", code == exit_ok},
                               {"verdict", !marked ? "no_valid_mark" : same ? "marked_identical" : "marked_modified"},
