@@ -49,11 +49,11 @@ TEST(Batch, CorpusWithOneCorruptFileFailsAlone) {
   const std::string key = (dir / "k.key").string();
   const std::string id = key_id_of(key);
   const std::string message = "lot 7";
-  // Twenty corpus files from fifteen exporters that mark cleanly (the exactness of every corpus
+  // Twenty corpus files from a dozen exporters that mark cleanly (the exactness of every corpus
   // file is the brep and pipeline tests' business; this test is about the batch), and one
   // truncated copy of a good file.
   static const char* const names[] = {
-      "m5stack__Watch_Bottom.stp", "nistswift__nist_ctc_02_asme1_rc.stp", "occt__as1_motor.step",
+      "m5stack__Watch_Bottom.stp", "nistswift__nist_ctc_02_asme1_rc.stp", "nistswift__nist_ctc_02_asme1_ap242-e2.stp",
       "occt__bug31670_russian.stp", "occt__bug32596_abc_0_13.step", "occt__bug33398.step", "occt__r0901_ec.stp",
       "occt__trj2_io1-ca-214.stp", "occt__trj3_s1-al-214.stp", "occt__trj3_s1-id-203.stp",
       "occt__trj6_k1-td-214.stp", "occt__trj8_as1-tu-214.stp", "occt__trj8_k1-db-214.stp",
