@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <iostream>
+#include <random>
 #include <filesystem>
 #include <map>
 
@@ -36,6 +40,23 @@ std::vector<std::string> corpus_files() {
   std::sort(names.begin(), names.end());
   if (names.empty()) names.push_back("none");  // one test that skips: no corpus beside the checkout
   return names;
+}
+
+/// The key of a file's run is seeded, so that a failure can be re-run: seed = base + 1 + the
+/// file's index in the sorted listing; the base is 3000 or KNOTMARK_CORPUS_SEED_BASE (to try
+/// other keys). The offsets, and so some figures, depend on the key.
+std::uint32_t key_seed(const std::string& file) {
+  const char* env = std::getenv("KNOTMARK_CORPUS_SEED_BASE");
+  const std::uint32_t base = env ? std::uint32_t(std::strtoul(env, nullptr, 10)) : 3000;
+  const auto files = corpus_files();
+  return base + 1 + std::uint32_t(std::find(files.begin(), files.end(), file) - files.begin());
+}
+
+SecretKey seeded_key(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::array<std::uint8_t, SecretKey::size> bytes{};
+  for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
+  return SecretKey(bytes);
 }
 
 std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
@@ -85,7 +106,10 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
   const fs::path in = fs::path(KNOTMARK_CORPUS_DIR) / GetParam();
   if (!fs::exists(in)) GTEST_SKIP() << "no corpus at " << KNOTMARK_CORPUS_DIR;
   const fs::path out = dir_ / "marked.step";
-  const SecretKey key = generate_key();
+  const std::uint32_t seed = key_seed(GetParam());
+  std::cout << "[seed] " << seed << '\n';
+  SCOPED_TRACE("key seed " + std::to_string(seed));
+  const SecretKey key = seeded_key(seed);
   MarkOptions options;
   options.codec.accept_low_redundancy = true;
 
