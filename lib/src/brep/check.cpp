@@ -516,9 +516,11 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
         faults += "FACE " + std::to_string(index) + ": test fault; ";
       }
     if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
+    // Attribution only on a failure, so a passing check costs nothing more.
+    const bool attribute = blame && marked && corresponds;
     std::optional<PrimitivesOfFaces> primitives_of;
-    if (blame && marked && corresponds) primitives_of.emplace(*marked);
-    if (primitives_of && c.valid_before && !c.valid_after)
+    if (attribute && c.valid_before && !c.valid_after) primitives_of.emplace(*marked);
+    if (primitives_of)
       for (std::size_t k = 0; k < changed1.size(); ++k) {
         const std::string failures = faulty[k] ? std::string("test fault") : face_failures(after, changed1[k]);
         if (failures.empty()) continue;
@@ -639,7 +641,8 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     c.volume_noise_rel = with_volume ? std::max(moved(first0, i0, &FaceIntegrals::volume, volume_scale),
                                                 moved(first1, i1, &FaceIntegrals::volume, volume_scale)) : 0.0;
     // The faces that carry a drift still above the bound, for the caller that can leave them unmarked.
-    if (primitives_of && (c.area_drift_rel > property_tolerance_rel || c.volume_drift_rel > property_tolerance_rel)) {
+    if (attribute && (c.area_drift_rel > property_tolerance_rel || c.volume_drift_rel > property_tolerance_rel)) {
+      if (!primitives_of) primitives_of.emplace(*marked);
       std::vector<bool> pick(i0.size(), false);
       if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
       if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
