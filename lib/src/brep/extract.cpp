@@ -48,7 +48,6 @@ Result<std::vector<SlotReading>> extract(const CoverRecord& record, const TopoDS
         continue;
       }
       const PrimitiveRecord& pr = record.primitives[slot.primitive];
-      // A symmetric net matches in several orientations: keep the best-fitting one.
       // A symmetric net matches in several orientations, and each fits some map: prefer a reading
       // that decodes, then the orientation the cover had, then the smallest residual.
       std::optional<brep::DirectionReading> best;

@@ -444,14 +444,8 @@ Result<std::vector<SlotEvidence>> read_slots_under(const Suspect& suspect, const
 }  // namespace
 
 Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover, const MarkOptions& given) {
-  const MarkOptions options = normalised(given);
-  auto readings = extract(cover.record, SuspectAccess::shape(suspect), options.code);
-  if (!readings) return Unexpected(readings.error());
-  std::vector<SlotEvidence> out;
-  out.reserve(readings->size());
-  for (const SlotReading& r : *readings)
-    out.push_back({r.symbol, r.erasure == Erasure::none ? "" : to_string(r.erasure), r.offset_rel, r.residual});
-  return out;
+  std::size_t choices = 1;
+  return read_slots_under(suspect, cover, normalised(given), 0, choices);
 }
 
 Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key, const MarkOptions& given) {
