@@ -47,8 +47,11 @@ std::size_t expect_message_back(const fs::path& out, const Cover& cover, const S
 
 /// The exactness figures of `out` against the file it was marked from, both read again by OCCT
 /// (as step.Corpus checks them: the reader rebuilds some pcurves, so area and volume go by the
-/// integrator's noise, and the boundary figure, which reads those pcurves, is not asked).
-void expect_exact(const fs::path& in, const fs::path& out) {
+/// integrator's noise, and the boundary figure, which reads those pcurves, is not asked). A file
+/// without pcurves (cornetta) is projected anew by the reader, whose approximation moves area and
+/// volume far more (step.Corpus's reader slack): there `with_properties` is false and the
+/// in-memory check, which the splice reproduces bit for bit, stands for them.
+void expect_exact(const fs::path& in, const fs::path& out, bool with_properties = true) {
   auto cover = step::read_step(in);
   auto stego = step::read_step(out);
   ASSERT_TRUE(cover && stego);
@@ -60,9 +63,10 @@ void expect_exact(const fs::path& in, const fs::path& out) {
   EXPECT_EQ(c.edges_before, c.edges_after) << c.summary();
   EXPECT_LE(c.max_eval_deviation_rel, 1e-12) << c.summary();
   EXPECT_LE(c.max_projection_deviation_rel, 1e-12) << c.summary();
+  EXPECT_EQ(c.primitives_unmatched, 0u) << c.summary();
+  if (!with_properties) return;
   EXPECT_LE(c.area_drift_rel, std::max(1e-10, 2 * c.area_noise_rel)) << c.summary();
   EXPECT_LE(c.volume_drift_rel, std::max(1e-10, 2 * c.volume_noise_rel)) << c.summary();
-  EXPECT_EQ(c.primitives_unmatched, 0u) << c.summary();
 }
 
 class WetPaper : public ::testing::Test {
@@ -158,7 +162,9 @@ TEST_P(WetPaperCorpus, EveryKeyMarksOrRefusesClearly) {
   const fs::path dir = fs::temp_directory_path() / ("knotmark-wet-corpus-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   constexpr int keys = 5;
-  const std::uint64_t first_seed = std::random_device{}();
+  // KNOTMARK_WET_SEED repeats a run (the seeds are printed).
+  const char* given = std::getenv("KNOTMARK_WET_SEED");
+  const std::uint64_t first_seed = given ? std::strtoull(given, nullptr, 10) : std::random_device{}();
   int marked = 0, marked_first_time = 0;
   for (int k = 0; k < keys; ++k) {
     const std::uint64_t seed = first_seed + std::uint64_t(k);
@@ -186,6 +192,33 @@ TEST_P(WetPaperCorpus, EveryKeyMarksOrRefusesClearly) {
   fs::remove_all(dir);
   std::cout << GetParam() << ": " << marked << " of " << keys << " keys marked (" << marked_first_time
             << " at the first attempt, as before wet paper)\n";
+}
+
+// A key that gave cornetta's face 84 (TopExp index) an area drift of 4.9e-9 at the first attempt
+// (found by KNOTMARK_WET_SEED runs of the test above): the drift is attributed, that face's
+// primitive is left unmarked, and the file marks, extracts and checks.
+TEST(WetPaperCorpusDrift, AnAttributedDriftLeavesItsFaceUnmarked) {
+  const fs::path in = fs::path(KNOTMARK_CORPUS_DIR) / "occt__bug27693_cornetta-step.stp";
+  if (!fs::exists(in)) GTEST_SKIP() << in << " is absent";
+  constexpr std::uint64_t seed = 28;
+  SCOPED_TRACE("key seed " + std::to_string(seed));
+  const SecretKey key = seeded_key(seed);
+  const fs::path out = fs::temp_directory_path() / ("knotmark-wet-drift-" + std::to_string(::getpid()) + ".step");
+  auto summary = embed_file(in, out, payload(), key, {});
+  ASSERT_TRUE(summary) << summary.error().message;
+  if (summary->slots_unmarked == 0) {
+    fs::remove(out);
+    GTEST_SKIP() << "this key no longer fails the check at the first attempt (the code or the eligibility "
+                    "changed): find another with KNOTMARK_WET_SEED";
+  }
+  for (const std::string& r : summary->unmarked_reasons) {
+    std::cout << "key seed " << seed << ": " << r << '\n';
+    EXPECT_NE(r.find("area drift"), std::string::npos) << r;
+  }
+  EXPECT_TRUE(summary->check.passed) << summary->check.summary;
+  EXPECT_GE(expect_message_back(out, summary->cover, key), summary->slots_unmarked);
+  expect_exact(in, out, false);
+  fs::remove(out);
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, WetPaperCorpus,
