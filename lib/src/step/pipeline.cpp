@@ -11,7 +11,6 @@
 #include <sodium.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <set>
@@ -224,6 +223,7 @@ struct Marking {
   brep::Model model;                     ///< the marked primitives and their slots, in record order
   std::vector<std::uint64_t> entity_of;  ///< per primitive of `model`: its STEP entity #id
   std::vector<std::uint32_t> symbols;    ///< per slot of `model`
+  std::vector<std::size_t> load_index;   ///< per primitive of `model`: its index in the load's model
   std::size_t slots_unmarked = 0;
 };
 
@@ -239,6 +239,7 @@ Marking marking_without(const Loaded& l, const std::vector<bool>& unmarked, std:
     out.model.primitives.push_back(m.primitives[i]);
     out.model.survey.record.primitives.push_back(m.survey.record.primitives[i]);
     out.entity_of.push_back(l.entity_of[i]);
+    out.load_index.push_back(i);
   }
   for (std::size_t k = 0; k < m.survey.record.slots.size(); ++k) {
     const SlotRecord& s = m.survey.record.slots[k];
@@ -296,15 +297,6 @@ bool accepted(const MarkCheck& c) {
 /// At most this many markings of one file (the first, and re-marks with more slots left unmarked).
 constexpr int max_marking_attempts = 4;
 
-/// The index in l.model of primitive `p` of a marking of `l`.
-std::size_t marking_index_to_load(const Marking& m, const Loaded& l, std::size_t p) {
-  if (p >= m.model.primitives.size()) return SIZE_MAX;
-  const std::uint64_t id = m.entity_of[p];  // unique per primitive (keep_spliceable)
-  for (std::size_t i = 0; i < l.entity_of.size(); ++i)
-    if (l.entity_of[i] == id) return i;
-  return SIZE_MAX;
-}
-
 /// What a mark with `unmarked` slots already erased still survives: those slots count as lost.
 /// (Aimed erasures: each lost slot takes one from the guaranteed figures; the random figures are
 /// lowered by the same count, a slight overstatement when the unmarked slots share a block.)
@@ -329,7 +321,9 @@ Result<void> erasure_budget(std::size_t unmarked, std::size_t slots, const Robus
     return fail(Errc::low_redundancy, head + ", more than the " + std::to_string(full.erasures_survived) +
                                           " the code can lose for this message; try a shorter message or another key");
   const Robustness left = less_erasures(full, unmarked);
-  const auto required = std::size_t(std::ceil(codec.min_redundancy * double(slots) - 1e-9));
+  auto capacity = knotmark::capacity(slots, codec);
+  if (!capacity) return Unexpected(capacity.error());
+  const std::size_t required = capacity->erasures_required;
   if (left.random_erasures_survived < required && !codec.accept_low_redundancy)
     return fail(Errc::low_redundancy, head + ": the mark would then survive the loss of " +
                                           std::to_string(left.random_erasures_survived) + " more slots, fewer than the " +
@@ -448,14 +442,14 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
     // failure of another figure (a deviation, a raised tolerance) is not attributed to faces.
     const bool geometry_failed = last_check->valid_before && !last_check->valid_after;
     if (!geometry_failed && !last_check->geometry_passed()) break;
-    std::vector<std::string> reasons;
     std::size_t newly = 0;
     for (const brep::FaceBlame& b : blame) {
       if ((b.kind == brep::FaceBlame::Kind::invalid) != geometry_failed) continue;
       std::size_t slots_here = 0;
       for (std::size_t p : b.primitives) {
-        const std::size_t original = marking_index_to_load(marking, l, p);
-        if (original == SIZE_MAX || unmarked[original]) continue;
+        if (p >= marking.load_index.size()) continue;
+        const std::size_t original = marking.load_index[p];
+        if (unmarked[original]) continue;
         unmarked[original] = true;
         for (const SlotRecord& s : record.slots) slots_here += s.primitive == original;
       }
