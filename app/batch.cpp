@@ -156,6 +156,7 @@ Outcome run_job(const Job& job, const BatchOptions& o, const MarkOptions& option
   }
   std::ostringstream text;
   text << summary->slots << " slots, max deviation " << summary->check.max_deviation_rel;
+  if (summary->slots_unmarked > 0) text << ", " << summary->slots_unmarked << " left unmarked (faces failing when marked)";
   return finish(exit_ok, text.str());
 }
 
