@@ -115,6 +115,11 @@ TEST_P(File, Marks) {
     ::testing::ScopedFakeTestPartResultReporter collect(
         ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
     r = run_cycle(shape, "corpus", seed_base + 1 + std::uint32_t(cf.index), false);
+    // Area and volume as the embed accepts them: within 1e-10, or within twice the noise the
+    // integrator shows on the same faces (docs/pipeline.md).
+    auto within = [](double drift, double noise) { return drift <= 1e-10 || drift <= 2 * noise; };
+    EXPECT_TRUE(within(r.check.area_drift_rel, r.check.area_noise_rel)) << "area drift: " << r.check.summary();
+    EXPECT_TRUE(within(r.check.volume_drift_rel, r.check.volume_noise_rel)) << "volume drift: " << r.check.summary();
   }
   std::string failed;
   for (int i = 0; i < failures.size(); ++i)
