@@ -77,30 +77,30 @@ constexpr double refinement_eps[] = {1e-12, 1e-13, 1e-14};
 struct FaceIntegrals {
   double area = 0, volume = 0;
 };
+/// One BRepGProp integrator (Sinert: area, Vinert: volume) over a face: adaptive below eps 1,
+/// else OCCT's fixed Gauss order; over the face's wires unless it has none (natural bounds).
+template <class Integrator>
+double mass_of(const TopoDS_Face& f, BRepGProp_Face& bf, const gp_Pnt& origin, double eps) {
+  BRepGProp_Domain bd;
+  const bool natural = f.NbChildren() == 0;
+  if (!natural) bd.Init(f);
+  Integrator g;
+  g.SetLocation(origin);
+  if (eps < 1.0) g.Perform(bf, bd, eps);
+  else if (natural) g.Perform(bf);
+  else g.Perform(bf, bd);
+  return g.Mass();
+}
+
 FaceIntegrals integrate(const TopoDS_Face& f, const gp_Pnt& origin, double eps, bool with_volume) {
   FaceIntegrals out;
   TopLoc_Location loc;
   if (BRep_Tool::Surface(f, loc).IsNull()) return out;  // as BRepGProp: no surface, no contribution
   BRepGProp_Face bf(f);
-  BRepGProp_Domain bd;
-  const bool natural = f.NbChildren() == 0;
-  if (!natural) bd.Init(f);
-  BRepGProp_Sinert s;
-  s.SetLocation(origin);
-  if (eps < 1.0) s.Perform(bf, bd, eps);
-  else if (natural) s.Perform(bf);
-  else s.Perform(bf, bd);
-  out.area = s.Mass();
+  out.area = mass_of<BRepGProp_Sinert>(f, bf, origin, eps);
   const TopAbs_Orientation o = f.Orientation();
-  if (with_volume && (o == TopAbs_FORWARD || o == TopAbs_REVERSED)) {
-    if (!natural) bd.Init(f);
-    BRepGProp_Vinert v;
-    v.SetLocation(origin);
-    if (eps < 1.0) v.Perform(bf, bd, eps);
-    else if (natural) v.Perform(bf);
-    else v.Perform(bf, bd);
-    out.volume = v.Mass();
-  }
+  if (with_volume && (o == TopAbs_FORWARD || o == TopAbs_REVERSED))
+    out.volume = mass_of<BRepGProp_Vinert>(f, bf, origin, eps);
   return out;
 }
 

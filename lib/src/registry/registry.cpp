@@ -81,6 +81,15 @@ std::vector<std::uint8_t> blob(const SQLite::Column& column) {
   return {data, data + column.getBytes()};
 }
 
+/// The rows (cover id, shared, total) of a cover lookup query.
+std::vector<CoverMatch> cover_matches(SQLite::Statement& query) {
+  std::vector<CoverMatch> matches;
+  while (query.executeStep())
+    matches.push_back({query.getColumn(0).getInt64(), std::size_t(query.getColumn(1).getInt64()),
+                       std::size_t(query.getColumn(2).getInt64())});
+  return matches;
+}
+
 Unexpected db_error(const char* what, const std::exception& e) {
   return fail(Errc::io_error, std::string("registry: ") + what + ": " + e.what());
 }
@@ -220,11 +229,7 @@ Result<std::vector<CoverMatch>> Registry::find_covers(std::span<const Fingerprin
         "FROM cover_primitives p JOIN temp.suspect s ON s.fingerprint = p.fingerprint "
         "GROUP BY p.cover_id ORDER BY shared DESC, total ASC, p.cover_id ASC LIMIT ?");
     query.bind(1, static_cast<std::int64_t>(limit));
-    std::vector<CoverMatch> matches;
-    while (query.executeStep())
-      matches.push_back({query.getColumn(0).getInt64(), std::size_t(query.getColumn(1).getInt64()),
-                         std::size_t(query.getColumn(2).getInt64())});
-    return matches;
+    return cover_matches(query);
   } catch (const std::exception& e) {
     return db_error("looking up covers", e);
   }
@@ -250,11 +255,7 @@ Result<std::vector<CoverMatch>> Registry::find_covers_by_structure(std::span<con
         "FROM cover_structures c JOIN temp.suspect_structures s ON s.structure = c.structure "
         "GROUP BY c.cover_id ORDER BY shared DESC, total ASC, c.cover_id ASC LIMIT ?");
     query.bind(1, static_cast<std::int64_t>(limit));
-    std::vector<CoverMatch> matches;
-    while (query.executeStep())
-      matches.push_back({query.getColumn(0).getInt64(), std::size_t(query.getColumn(1).getInt64()),
-                         std::size_t(query.getColumn(2).getInt64())});
-    return matches;
+    return cover_matches(query);
   } catch (const std::exception& e) {
     return db_error("looking up covers by structure", e);
   }
