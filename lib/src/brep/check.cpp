@@ -20,8 +20,6 @@
 #include <GProp_GProps.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
-#include <Geom_RectangularTrimmedSurface.hxx>
-#include <Geom_TrimmedCurve.hxx>
 #include <TopExp.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <Geom2d_Curve.hxx>
@@ -394,17 +392,13 @@ std::vector<brep::Primitive> cover_primitives(const brep::Model& marked, const T
     if (p.kind == PrimitiveKind::surface && !p.faces.empty()) {
       if (auto it = face_index.find(p.faces.front().TShape().get()); it != face_index.end()) {
         TopLoc_Location loc;  // the handle itself: with a location, Surface(F) returns a moved copy
-        Handle(Geom_Surface) s = BRep_Tool::Surface(TopoDS::Face(f0(it->second)), loc);
-        while (auto rts = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = rts->BasisSurface();
-        q.surface = Handle(Geom_BSplineSurface)::DownCast(s);
+        q.surface = Handle(Geom_BSplineSurface)::DownCast(brep::unwrap(BRep_Tool::Surface(TopoDS::Face(f0(it->second)), loc)));
       }
     } else if (p.kind == PrimitiveKind::curve && !p.edges.empty()) {
       if (auto it = edge_index.find(p.edges.front().TShape().get()); it != edge_index.end()) {
         double a = 0, b = 0;
         TopLoc_Location loc;
-        Handle(Geom_Curve) c = BRep_Tool::Curve(TopoDS::Edge(e0(it->second)), loc, a, b);
-        while (auto tc = Handle(Geom_TrimmedCurve)::DownCast(c)) c = tc->BasisCurve();
-        q.curve = Handle(Geom_BSplineCurve)::DownCast(c);
+        q.curve = Handle(Geom_BSplineCurve)::DownCast(brep::unwrap(BRep_Tool::Curve(TopoDS::Edge(e0(it->second)), loc, a, b)));
       }
     }
     out.push_back(std::move(q));
@@ -581,11 +575,12 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     for (std::size_t k = 0; k < every.size(); ++k) every[k] = k;
     auto [i0, i1] = both(every, gprop_eps);
     const Integrals first0 = i0, first1 = i1;
-    auto drift = [&](double FaceIntegrals::*what, double scale) {
+    auto change = [&](double FaceIntegrals::*what) {
       double d = 0;
       for (std::size_t k = 0; k < i0.size(); ++k) d += i1[k].*what - i0[k].*what;
-      return std::abs(d) / scale;
+      return d;
     };
+    auto drift = [&](double FaceIntegrals::*what, double scale) { return std::abs(change(what)) / scale; };
     auto update_drifts = [&] {
       c.area_drift_rel = drift(&FaceIntegrals::area, area_scale);
       c.volume_drift_rel = with_volume ? drift(&FaceIntegrals::volume, volume_scale) : 0.0;
@@ -609,11 +604,16 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
         rest -= gap(k);
       }
     };
-    for (double eps : refinement_eps) {
-      if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
+    // The groups that carry whichever drift is above the bound.
+    auto drift_carriers = [&] {
       std::vector<bool> pick(i0.size(), false);
       if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
       if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
+      return pick;
+    };
+    for (double eps : refinement_eps) {
+      if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
+      const std::vector<bool> pick = drift_carriers();
       std::vector<std::size_t> which;
       for (std::size_t k = 0; k < pick.size(); ++k)
         if (pick[k]) which.push_back(k);
@@ -643,9 +643,7 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     // The faces that carry a drift still above the bound, for the caller that can leave them unmarked.
     if (attribute && (c.area_drift_rel > property_tolerance_rel || c.volume_drift_rel > property_tolerance_rel)) {
       if (!primitives_of) primitives_of.emplace(*marked);
-      std::vector<bool> pick(i0.size(), false);
-      if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
-      if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
+      const std::vector<bool> pick = drift_carriers();
       for (std::size_t k = 0; k < pick.size(); ++k) {
         if (!pick[k]) continue;
         const int index = f1.FindIndex(changed1[k]);
@@ -656,15 +654,10 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
         blame->push_back({brep::FaceBlame::Kind::drift, index, why.str(), (*primitives_of)(changed1[k])});
       }
     }
-    double da = 0, dv = 0;
-    for (std::size_t k = 0; k < i0.size(); ++k) {
-      da += i1[k].area - i0[k].area;
-      dv += i1[k].volume - i0[k].volume;
-    }
     c.area_before = total.area;
-    c.area_after = total.area + da;
+    c.area_after = total.area + change(&FaceIntegrals::area);
     c.volume_before = total.volume;
-    c.volume_after = total.volume + dv;
+    c.volume_after = total.volume + change(&FaceIntegrals::volume);
 
     // Deviations of each markable primitive from its match in the stego: those of the model that
     // was marked (its record is the cover's), else every markable primitive of the cover.

@@ -92,11 +92,6 @@ TColStd_Array1OfReal to_array(const std::vector<double>& v) {
 double stored_tolerance(const TopoDS_Edge& e) { return Handle(BRep_TEdge)::DownCast(e.TShape())->Tolerance(); }
 double stored_tolerance(const TopoDS_Vertex& v) { return Handle(BRep_TVertex)::DownCast(v.TShape())->Tolerance(); }
 
-/// Unwraps to the B-spline basis of a face's stored surface (as primitives.cpp does).
-Handle(Geom_Surface) basis_of(Handle(Geom_Surface) s) {
-  while (auto rts = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = rts->BasisSurface();
-  return s;
-}
 
 }  // namespace
 
@@ -235,7 +230,7 @@ Result<EmbedReport> brep::embed_model(const brep::Model& model, TopoDS_Shape& sh
       }
       auto cm = curve_map_of_edge.find(use.edge.TShape().get());
       const MobiusMap* g = cm == curve_map_of_edge.end() ? nullptr : cm->second;
-      auto sm = maps_of_surface.find(basis_of(s).get());
+      auto sm = maps_of_surface.find(brep::unwrap(s).get());
       const PrimitiveMaps* uv = sm == maps_of_surface.end() ? nullptr : sm->second;
       if (!g && !uv) return {};
       auto image = [&](const Handle(Geom2d_Curve)& c) -> Result<Handle(Geom2d_Curve)> {

@@ -8,7 +8,6 @@
 #include <Geom_CylindricalSurface.hxx>
 #include <Geom_OffsetSurface.hxx>
 #include <Geom_Plane.hxx>
-#include <Geom_RectangularTrimmedSurface.hxx>
 #include <Geom_SphericalSurface.hxx>
 #include <Geom_SurfaceOfLinearExtrusion.hxx>
 #include <Geom_SurfaceOfRevolution.hxx>
@@ -58,8 +57,7 @@ namespace {
 /// Lengths are quantized to this fraction of the model size, the control-net fingerprint's
 /// quantum (docs/brep.md); unit directions and angles (radians) to the same fraction of 1.
 constexpr double face_quantum_rel = 1e-9;
-/// Prints within this many quanta (1e-7 of the model size, the tolerance of match.cpp's fallback)
-/// are the same face: a 12-digit re-export moves values by ~1e-12 relative, and a value within
+/// Prints within this many quanta (1e-7 of the model size) are the same face: a 12-digit re-export moves values by ~1e-12 relative, and a value within
 /// that noise of a rounding boundary quantizes to a neighbour.
 constexpr std::int64_t face_tolerance_quanta = 100;
 
@@ -74,11 +72,6 @@ struct Quantizer {
   }
   static void push_dir(Ints& out, const gp_XYZ& d) { out.insert(out.end(), {unit(d.X()), unit(d.Y()), unit(d.Z())}); }
 };
-
-Handle(Geom_Surface) unwrap(Handle(Geom_Surface) s) {
-  while (auto rts = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = rts->BasisSurface();
-  return s;
-}
 
 /// An axis or normal as a line: the sign that makes its largest component positive (the exact
 /// tie of a 45° direction is caught by the matcher, which also tries the negated direction).

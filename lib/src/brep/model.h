@@ -1,6 +1,7 @@
 #pragma once
 // Internal: the primitives of a shape with their OCCT handles, in slot order (docs/brep.md).
 
+#include <Geom2d_Curve.hxx>
 #include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <TopoDS_Edge.hxx>
@@ -34,6 +35,12 @@ struct Model {
   std::vector<Primitive> primitives;  ///< parallel to survey.record.primitives
   Survey survey;
 };
+
+/// The basis of a trimmed surface or curve (Geom_RectangularTrimmedSurface, Geom_TrimmedCurve,
+/// Geom2d_TrimmedCurve, nested or not); any other geometry as it is.
+Handle(Geom_Surface) unwrap(Handle(Geom_Surface) s);
+Handle(Geom_Curve) unwrap(Handle(Geom_Curve) c);
+Handle(Geom2d_Curve) unwrap(Handle(Geom2d_Curve) c);
 
 /// Fails with invalid_argument on a null shape. Throws Standard_Failure (callers are guarded).
 Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code = {});

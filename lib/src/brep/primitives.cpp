@@ -40,16 +40,6 @@
 #include "brep/occt_guard.h"
 
 namespace knotmark::brep {
-namespace {
-
-/// OCCT's maximum B-spline degree (Geom_BSplineCurve::MaxDegree()); a pcurve of degree q becomes
-/// degree 2q under a surface map (DESIGN rule 4).
-constexpr int occt_max_degree = 25;
-/// Closure test as ShapeCustom_Surface::ConvertToPeriodic does it on re-read (Precision::Confusion()).
-constexpr double closure_tolerance = 1e-7;
-/// Order keys are rounded to this fraction of the model size (lengths) or its square (areas), so
-/// that float noise does not reorder faces; see docs/brep.md for the boundary risk.
-constexpr double order_quantum_rel = 1e-6;
 
 Handle(Geom_Surface) unwrap(Handle(Geom_Surface) s) {
   while (auto rts = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = rts->BasisSurface();
@@ -63,6 +53,17 @@ Handle(Geom2d_Curve) unwrap(Handle(Geom2d_Curve) c) {
   while (auto t = Handle(Geom2d_TrimmedCurve)::DownCast(c)) c = t->BasisCurve();
   return c;
 }
+
+namespace {
+
+/// OCCT's maximum B-spline degree (Geom_BSplineCurve::MaxDegree()); a pcurve of degree q becomes
+/// degree 2q under a surface map (DESIGN rule 4).
+constexpr int occt_max_degree = 25;
+/// Closure test as ShapeCustom_Surface::ConvertToPeriodic does it on re-read (Precision::Confusion()).
+constexpr double closure_tolerance = 1e-7;
+/// Order keys are rounded to this fraction of the model size (lengths) or its square (areas), so
+/// that float noise does not reorder faces; see docs/brep.md for the boundary risk.
+constexpr double order_quantum_rel = 1e-6;
 
 const char* surface_type_name(const Handle(Geom_Surface)& s) { return s->DynamicType()->Name(); }
 
