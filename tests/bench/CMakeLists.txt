@@ -25,3 +25,9 @@ set_target_properties(knotmark_embed_profile PROPERTIES OUTPUT_NAME knotmark-emb
 target_link_libraries(knotmark_embed_profile PRIVATE knotmark::knotmark)
 knotmark_link_occt(knotmark_embed_profile PRIVATE)
 knotmark_warnings(knotmark_embed_profile)
+
+# Edge tolerances of OCCT's read of a file, cover against marked copy (docs/pipeline.md).
+add_executable(knotmark_reread_tolerances reread_tolerances.cpp)
+set_target_properties(knotmark_reread_tolerances PROPERTIES OUTPUT_NAME knotmark-reread-tolerances)
+knotmark_link_occt(knotmark_reread_tolerances PRIVATE)
+knotmark_warnings(knotmark_reread_tolerances)
