@@ -6,6 +6,8 @@ install(TARGETS knotmark_core knotmark_knotmark EXPORT knotmarkTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS knotmark_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Loaded at run time by the reader for XDE documents (lib/src/step/occt_reader.cpp).
+install(TARGETS knotmark_xde LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/knotmark)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/include/knotmark
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/lib/include/knotmark/version.h

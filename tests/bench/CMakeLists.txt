@@ -31,3 +31,10 @@ add_executable(knotmark_reread_tolerances reread_tolerances.cpp)
 set_target_properties(knotmark_reread_tolerances PROPERTIES OUTPUT_NAME knotmark-reread-tolerances)
 knotmark_link_occt(knotmark_reread_tolerances PRIVATE)
 knotmark_warnings(knotmark_reread_tolerances)
+
+# Discovery decisions of a file (slots, skip reasons, record digests), for before/after diffs.
+add_executable(knotmark_survey_dump survey_dump.cpp)
+set_target_properties(knotmark_survey_dump PROPERTIES OUTPUT_NAME knotmark-survey-dump)
+target_link_libraries(knotmark_survey_dump PRIVATE knotmark::knotmark)
+knotmark_link_occt(knotmark_survey_dump PRIVATE)
+knotmark_warnings(knotmark_survey_dump)

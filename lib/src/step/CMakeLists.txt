@@ -14,3 +14,17 @@ target_sources(knotmark_knotmark PRIVATE
   mark_text.cpp
   pipeline.cpp)
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)
+
+# The XDE half of the reader and writer (xde_module.cpp), a module loaded with dlopen only when
+# a document is read or written, so that other programs do not map XDE's 48 shared libraries
+# (occt_reader.h, XdeReadCall). occt_reader.cpp finds it in the build tree or where it is installed.
+add_library(knotmark_xde MODULE xde_module.cpp)
+set_target_properties(knotmark_xde PROPERTIES OUTPUT_NAME knotmark_xde CXX_VISIBILITY_PRESET hidden)
+target_include_directories(knotmark_xde PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${PROJECT_SOURCE_DIR}/lib/include
+                           ${PROJECT_BINARY_DIR}/lib/include)
+knotmark_link_occt(knotmark_xde PRIVATE)
+knotmark_warnings(knotmark_xde)
+add_dependencies(knotmark_knotmark knotmark_xde)
+set_source_files_properties(occt_reader.cpp TARGET_DIRECTORY knotmark_knotmark PROPERTIES COMPILE_DEFINITIONS
+  "KNOTMARK_BUILD_DIR=\"${PROJECT_BINARY_DIR}\";KNOTMARK_XDE_MODULE_BUILD=\"$<TARGET_FILE:knotmark_xde>\";KNOTMARK_XDE_MODULE_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/knotmark/$<TARGET_FILE_NAME:knotmark_xde>\"")
+target_link_libraries(knotmark_knotmark PUBLIC ${CMAKE_DL_LIBS})

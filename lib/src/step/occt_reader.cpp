@@ -1,17 +1,6 @@
 #include "step/occt_reader.h"
 
-#include <BRep_Builder.hxx>
 #include <HeaderSection_FileName.hxx>
-#include <STEPCAFControl_Controller.hxx>
-#include <STEPCAFControl_Reader.hxx>
-#include <STEPCAFControl_Writer.hxx>
-#include <IFSelect_ShareOut.hxx>
-#include <StepSelect_FloatFormat.hxx>
-#include <TDF_LabelSequence.hxx>
-#include <TopoDS_Compound.hxx>
-#include <XCAFApp_Application.hxx>
-#include <XCAFDoc_DocumentTool.hxx>
-#include <XCAFDoc_ShapeTool.hxx>
 #include <HeaderSection_FileSchema.hxx>
 #include <IFSelect_ReturnStatus.hxx>
 #include <Interface_Static.hxx>
@@ -32,7 +21,11 @@
 #include <XSControl_TransferReader.hxx>
 #include <XSControl_WorkSession.hxx>
 
+#include <dlfcn.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -105,6 +98,40 @@ void map_entities(STEPControl_Reader& reader, ReadModel& out) {
   }
 }
 
+/// The XDE module (occt_reader.h, XdeReadCall): the file named by KNOTMARK_XDE_MODULE, else the
+/// build tree's for programs of the build tree, else the installed one; loaded once, kept loaded.
+struct XdeModule {
+  XdeReadFunction read = nullptr;
+  XdeWriteFunction write = nullptr;
+  std::string error;
+};
+
+bool in_build_tree() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  const std::string build = KNOTMARK_BUILD_DIR;
+  return !ec && exe.compare(0, build.size(), build) == 0 && exe.size() > build.size() && exe[build.size()] == '/';
+}
+
+const XdeModule& xde_module() {
+  static const XdeModule module = [] {
+    XdeModule m;
+    const char* chosen = std::getenv("KNOTMARK_XDE_MODULE");
+    const std::string path = chosen && *chosen ? chosen : in_build_tree() ? KNOTMARK_XDE_MODULE_BUILD : KNOTMARK_XDE_MODULE_INSTALLED;
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      const char* why = ::dlerror();
+      m.error = "cannot load the XDE module " + path + (why ? std::string(": ") + why : std::string());
+      return m;
+    }
+    m.read = reinterpret_cast<XdeReadFunction>(::dlsym(handle, "knotmark_xde_read"));
+    m.write = reinterpret_cast<XdeWriteFunction>(::dlsym(handle, "knotmark_xde_write"));
+    if (!m.read || !m.write) m.error = path + " is no knotmark XDE module";
+    return m;
+  }();
+  return module;
+}
+
 }  // namespace
 
 Result<void> init_occt() {
@@ -112,7 +139,8 @@ Result<void> init_occt() {
   if (done) return {};
   return occt::guarded("initialising OCCT", [&]() -> Result<void> {
     Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
-    if (!STEPControl_Controller::Init() || !STEPCAFControl_Controller::Init())
+    // STEPCAFControl_Controller::Init (XDE) runs in the XDE module, when it is first used.
+    if (!STEPControl_Controller::Init())
       return fail(Errc::internal, "STEPControl_Controller::Init failed");
     done = true;
     return {};
@@ -131,30 +159,42 @@ Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
   if (auto ok = init_occt(); !ok) return Unexpected(ok.error());
 
   return occt::guarded("reading STEP", [&]() -> Result<ReadModel> {
-    STEPCAFControl_Reader caf;
-    STEPControl_Reader plain;
-    STEPControl_Reader& reader = xde ? caf.ChangeReader() : plain;
-    if (reader.ReadFile(path.c_str()) != IFSelect_RetDone)
-      return fail(Errc::parse_error, path.string() + ": OCCT cannot read this file as STEP");
     ReadModel out;
-    out.info = file_info(reader);
-    out.info.roots = reader.NbRootsForTransfer();
-    if (out.info.roots == 0) return fail(Errc::no_shape, path.string() + ": the file holds no transferable shape");
+    Result<void> header;
+    // What both readers do after ReadFile (file information, a root to transfer) and after
+    // the transfer (the entity maps).
+    auto after_read = [&](STEPControl_Reader& reader) {
+      out.info = file_info(reader);
+      out.info.roots = reader.NbRootsForTransfer();
+      if (out.info.roots == 0) header = fail(Errc::no_shape, path.string() + ": the file holds no transferable shape");
+      return bool(header);
+    };
+    const auto unreadable = [&] { return fail(Errc::parse_error, path.string() + ": OCCT cannot read this file as STEP"); };
     if (xde) {
-      XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", out.document);
-      if (!caf.Transfer(out.document)) return fail(Errc::no_shape, path.string() + ": the file holds no shape");
-      TDF_LabelSequence labels;
-      XCAFDoc_DocumentTool::ShapeTool(out.document->Main())->GetFreeShapes(labels);
-      TopoDS_Compound all;
-      BRep_Builder builder;
-      builder.MakeCompound(all);
-      for (const TDF_Label& label : labels) builder.Add(all, XCAFDoc_ShapeTool::GetShape(label));
-      out.shape = labels.Length() == 1 ? XCAFDoc_ShapeTool::GetShape(labels.First()) : TopoDS_Shape(all);
-    } else {
-      if (reader.TransferRoots() == 0 || reader.NbShapes() == 0)
-        return fail(Errc::no_shape, path.string() + ": the file holds no transferable shape");
-      out.shape = reader.OneShape();
+      const XdeModule& module = xde_module();
+      if (!module.read) return fail(Errc::internal, module.error);
+      const std::string name = path.string();
+      XdeReadCall call;
+      call.path = name.c_str();
+      call.after_read = after_read;
+      call.after_transfer = [&](STEPControl_Reader& reader) { map_entities(reader, out); };
+      module.read(call);
+      switch (call.status) {
+        case XdeReadCall::Status::unreadable: return unreadable();
+        case XdeReadCall::Status::stopped: return Unexpected(header.error());
+        case XdeReadCall::Status::no_shape: return fail(Errc::no_shape, path.string() + ": the file holds no shape");
+        case XdeReadCall::Status::ok: break;
+      }
+      out.shape = call.shape;
+      out.document = call.document;
+      return out;
     }
+    STEPControl_Reader reader;
+    if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) return unreadable();
+    if (!after_read(reader)) return Unexpected(header.error());
+    if (reader.TransferRoots() == 0 || reader.NbShapes() == 0)
+      return fail(Errc::no_shape, path.string() + ": the file holds no transferable shape");
+    out.shape = reader.OneShape();
     if (out.shape.IsNull()) return fail(Errc::no_shape, path.string() + ": the file holds no shape");
     map_entities(reader, out);
     return out;
@@ -164,21 +204,14 @@ Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
 Result<std::string> write_document(const ReadModel& model, const std::filesystem::path& scratch) {
   return occt::guarded("writing STEP through XDE", [&]() -> Result<std::string> {
     if (model.document.IsNull()) return fail(Errc::internal, "no XDE document to write");
-    STEPCAFControl_Writer writer;
-    if (!writer.Transfer(model.document, STEPControl_AsIs))
-      return fail(Errc::internal, "XDE transfer of the marked document failed");
-    // 17 significant digits with a decimal point, no zero suppression, no range format: the
-    // only float format that reads back exactly (notes §3.1).
-    Handle(StepSelect_FloatFormat) format = new StepSelect_FloatFormat();
-    format->SetFormat("%#.17G");
-    format->SetZeroSuppress(Standard_False);
-    format->SetFormatForRange("", 0., 0.);
-    Handle(XSControl_WorkSession) session = writer.ChangeWriter().WS();
-    session->AddItem(format);
-    if (!session->SetAppliedModifier(format, session->ShareOut()))
-      return fail(Errc::internal, "cannot apply the 17-digit float format");
-    if (writer.Write(scratch.c_str()) != IFSelect_RetDone)
-      return fail(Errc::internal, "writing " + scratch.string() + " failed");
+    const XdeModule& module = xde_module();
+    if (!module.write) return fail(Errc::internal, module.error);
+    const std::string name = scratch.string();
+    XdeWriteCall call;
+    call.document = model.document;
+    call.path = name.c_str();
+    module.write(call);
+    if (!call.error.empty()) return fail(Errc::internal, call.error);
     auto bytes = [&]() -> Result<std::string> {
       std::ifstream in(scratch, std::ios::binary);
       std::ostringstream text;

@@ -4,14 +4,17 @@
 // exactly those instances.
 
 #include <NCollection_DataMap.hxx>
-#include <TDocStd_Document.hxx>
+#include <Standard_Transient.hxx>
 #include <TopTools_ShapeMapHasher.hxx>
 #include <TopoDS_Shape.hxx>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "knotmark/result.h"
+
+class STEPControl_Reader;
 
 namespace knotmark::step {
 
@@ -33,9 +36,10 @@ struct ReadModel {
   NCollection_DataMap<TopoDS_Shape, int, TopTools_ShapeMapHasher> face_surface_id;
   /// edge → #id of its 3D curve entity (EDGE_CURVE.edge_geometry, through SURFACE_CURVE.curve_3d)
   NCollection_DataMap<TopoDS_Shape, int, TopTools_ShapeMapHasher> edge_curve_id;
-  /// The XDE document (assembly structure, names, colours, layers) when read with `xde`; its
-  /// shapes share their geometry with `shape`, so marking `shape` marks the document.
-  Handle(TDocStd_Document) document;
+  /// The XDE document (a TDocStd_Document: assembly structure, names, colours, layers) when read
+  /// with `xde`; its shapes share their geometry with `shape`, so marking `shape` marks the
+  /// document. Held as a transient so that this header needs no XDE toolkit (see XdeModule).
+  Handle(Standard_Transient) document;
 };
 
 /// Calls STEPControl_Controller::Init once and silences OCCT's console messages (DESIGN rule 7).
@@ -49,6 +53,30 @@ Result<ReadModel> read_step(const std::filesystem::path& path, bool xde = false)
 /// Writes `model.document` through XDE with 17-digit reals (DESIGN rule 6) and returns the bytes.
 /// Errors: internal.
 Result<std::string> write_document(const ReadModel& model, const std::filesystem::path& scratch);
+
+/// The XDE half of the reader lives in a module of its own (libknotmark_xde.so, xde_module.cpp),
+/// loaded with dlopen only when a document is read or written: XDE's toolkits pull in OCCT's
+/// visualisation (TKV3d, TKService and their image, font and X11 libraries), 48 shared libraries
+/// that cost every other command ~13 MB of resident memory and tens of milliseconds at start-up.
+/// These are the calls between the two halves (same compiler and OCCT on both sides).
+struct XdeReadCall {
+  const char* path = nullptr;
+  /// Called with the XDE reader's STEP reader after ReadFile succeeded; false stops the read.
+  std::function<bool(STEPControl_Reader&)> after_read;
+  /// Called after the transfer, with the free shapes' shape set.
+  std::function<void(STEPControl_Reader&)> after_transfer;
+  TopoDS_Shape shape;
+  Handle(Standard_Transient) document;
+  enum class Status { ok, unreadable, stopped, no_shape } status = Status::ok;
+};
+struct XdeWriteCall {
+  Handle(Standard_Transient) document;
+  const char* path = nullptr;
+  std::string error;  ///< empty on success
+};
+/// The module's entry points (extern "C" names knotmark_xde_read / knotmark_xde_write).
+using XdeReadFunction = void (*)(XdeReadCall&);
+using XdeWriteFunction = void (*)(XdeWriteCall&);
 
 /// The key under which ReadModel's maps store a face or edge.
 inline TopoDS_Shape topology_key(const TopoDS_Shape& s) {
