@@ -32,9 +32,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <map>
+#include <mutex>
 #include <numeric>
+#include <thread>
 
 #include "brep/model.h"
 #include "brep/occt_guard.h"
@@ -256,16 +261,26 @@ using Key = std::array<std::int64_t, 6>;
 
 std::int64_t q(double x, double quantum) { return static_cast<std::int64_t>(std::llround(x / quantum)); }
 
-Key face_key(const TopoDS_Face& f, const gp_Pnt& model_centre, double size) {
+/// What a face's order key is made of, before the model centre is known.
+struct FaceMeasure {
+  double area = 0;
+  gp_Pnt centre;
+  std::int64_t kind = -1;
+};
+
+FaceMeasure face_measure(const TopoDS_Face& f) {
   GProp_GProps props;
   BRepGProp::SurfaceProperties(f, props);
-  const gp_Pnt c = props.CentreOfMass();
-  const double lq = size * order_quantum_rel;
   TopLoc_Location loc;
   const Handle(Geom_Surface) s = BRep_Tool::Surface(f, loc);
-  const std::int64_t kind = s.IsNull() ? -1 : std::int64_t(GeomAdaptor_Surface(unwrap(s)).GetType());
+  return {props.Mass(), props.CentreOfMass(), s.IsNull() ? -1 : std::int64_t(GeomAdaptor_Surface(unwrap(s)).GetType())};
+}
+
+Key face_key(const FaceMeasure& m, const gp_Pnt& model_centre, double size) {
+  const gp_Pnt& c = m.centre;
+  const double lq = size * order_quantum_rel;
   // Larger faces first; then surface kind; then distance from the model centre; then position.
-  return {-q(props.Mass(), lq * size), kind, q(c.Distance(model_centre), lq), q(c.X(), lq), q(c.Y(), lq), q(c.Z(), lq)};
+  return {-q(m.area, lq * size), m.kind, q(c.Distance(model_centre), lq), q(c.X(), lq), q(c.Y(), lq), q(c.Z(), lq)};
 }
 
 Key edge_key(const TopoDS_Edge& e, const gp_Pnt& model_centre, double size) {
@@ -274,6 +289,34 @@ Key edge_key(const TopoDS_Edge& e, const gp_Pnt& model_centre, double size) {
   const gp_Pnt c = props.CentreOfMass();
   const double lq = size * order_quantum_rel;
   return {-q(props.Mass(), lq), q(c.Distance(model_centre), lq), q(c.X(), lq), q(c.Y(), lq), q(c.Z(), lq), 0};
+}
+
+/// Runs task(i) for every i in [0, n) on the hardware's threads (the caller's among them), each
+/// index once; the first exception (Standard_Failure included) is rethrown here after all stopped.
+/// The tasks only read the shape: OCCT 7.6 keeps evaluation caches in the adaptors each task
+/// builds, not in the shared geometry, and counts handle references atomically.
+void run_parallel(std::size_t n, const std::function<void(std::size_t)>& task) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr first_error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (std::size_t i; !failed && (i = next++) < n;) {
+      try {
+        task(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!first_error) first_error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  const std::size_t helpers = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), n) - (n > 0);
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < helpers; ++t) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  if (first_error) std::rethrow_exception(first_error);
 }
 
 /// Indices 0..n-1 sorted by key, ties by index (exploration order; see docs/brep.md).
@@ -439,10 +482,6 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
   TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
   TopExp::MapShapesAndAncestors(shape, TopAbs_EDGE, TopAbs_FACE, edge_faces);
 
-  GProp_GProps whole;
-  BRepGProp::SurfaceProperties(shape, whole);
-  const gp_Pnt centre = whole.Mass() > 0 ? whole.CentreOfMass() : gp_Pnt();
-
   // 1. Primitives by shared handle, over unlocated face and edge TShapes (DESIGN rule 3).
   struct Candidate {
     Primitive p;
@@ -589,8 +628,10 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
         if (!pr) pr = pc;
     }
   }
-  for (Candidate& c : curves) {
-    if (c.p.curve.IsNull() || c.problem[0]) continue;
+  // The costly parts, independent of each other and only reading the shape, run side by side:
+  // the model's area centre (BRepGProp over every face), each face's area and centre (its order
+  // key) and each curve's same-parameter and crossing tests, every result in its own place.
+  auto curve_check = [](Candidate& c) {
     for (const EdgeUse& u : c.p.uses) {
       const auto stored = stored_pcurves(u);
       for (const auto& p : stored)
@@ -608,7 +649,23 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
         break;
       }
     }
-  }
+  };
+  std::vector<Candidate*> to_check;
+  for (Candidate& c : curves)
+    if (!c.p.curve.IsNull() && !c.problem[0]) to_check.push_back(&c);
+  GProp_GProps whole;
+  const int nf = faces.Extent();
+  std::vector<FaceMeasure> measures(static_cast<std::size_t>(nf));
+  // Index 0 the whole model (the longest task first), then the curves, then the faces.
+  run_parallel(1 + to_check.size() + measures.size(), [&](std::size_t i) {
+    if (i == 0) BRepGProp::SurfaceProperties(shape, whole);
+    else if (i <= to_check.size()) curve_check(*to_check[i - 1]);
+    else {
+      const std::size_t f = i - 1 - to_check.size();
+      measures[f] = face_measure(TopoDS::Face(faces(int(f) + 1)));
+    }
+  });
+  const gp_Pnt centre = whole.Mass() > 0 ? whole.CentreOfMass() : gp_Pnt();
   // The largest offset of the code must be reachable from the reference knot.
   const double largest_offset = code.max_rel + code.bin_width();
   auto reachable = [&](const KnotVector& k) {
@@ -665,9 +722,8 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
   }
 
   // 3. Order: depth-first forest over located faces (docs/brep.md).
-  const int nf = faces.Extent();
   std::vector<Key> fkeys(static_cast<std::size_t>(nf));
-  for (int i = 0; i < nf; ++i) fkeys[std::size_t(i)] = face_key(TopoDS::Face(faces(i + 1)), centre, key_size);
+  for (int i = 0; i < nf; ++i) fkeys[std::size_t(i)] = face_key(measures[std::size_t(i)], centre, key_size);
   std::vector<int> rank(static_cast<std::size_t>(nf));
   {
     std::vector<int> order = sorted_by(fkeys);
