@@ -1,6 +1,10 @@
 // The file-level API (knotmark.h): one read of a STEP file gives its text (for the splice) and its
 // shape (for the in-memory mark and its checks); both are marked with the same maps.
 #include <BRep_Tool.hxx>
+#include <Geom_BSplineCurve.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <NCollection_DataMap.hxx>
+#include <TopTools_ShapeMapHasher.hxx>
 #include <GeomAbs_SurfaceType.hxx>
 #include <BRepAdaptor_Surface.hxx>
 #include <TopExp.hxx>
@@ -12,6 +16,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <set>
 #include <unistd.h>
@@ -283,6 +288,82 @@ Result<Spliced> splice(const Loaded& l, const Marking& marking, const EmbedRepor
   return Spliced{std::move(*bytes), diff->changed.size(), diff->appended.size()};
 }
 
+/// `from`'s model carried over to `to`, a deep copy of `from` (BinTools keeps every sub-shape,
+/// its order and the sharing): each face, edge and edge use becomes the sub-shape at the same place
+/// of `to`, each surface and curve handle the copy's. Nullopt when the copy does not correspond.
+/// A re-mark after a failed attempt starts from such a copy, taken before the attempt, instead of
+/// reading and surveying the file again.
+std::optional<brep::Model> carried_over(const brep::Model& model, const TopoDS_Shape& from, const TopoDS_Shape& to) {
+  TopTools_IndexedMapOfShape faces_from, faces_to, edges_from, edges_to;
+  TopExp::MapShapes(from, TopAbs_FACE, faces_from);
+  TopExp::MapShapes(to, TopAbs_FACE, faces_to);
+  TopExp::MapShapes(from, TopAbs_EDGE, edges_from);
+  TopExp::MapShapes(to, TopAbs_EDGE, edges_to);
+  if (faces_from.Extent() != faces_to.Extent() || edges_from.Extent() != edges_to.Extent()) return std::nullopt;
+  // Unlocated faces by TShape; edges as located in an unlocated face (or unlocated), by their
+  // TShape and location, both sides explored in the same order.
+  std::map<const TopoDS_TShape*, TopoDS_Shape> face_of;
+  NCollection_DataMap<TopoDS_Shape, TopoDS_Shape, TopTools_ShapeMapHasher> edge_of;
+  for (int i = 1; i <= edges_from.Extent(); ++i)
+    edge_of.Bind(edges_from(i).Located(TopLoc_Location()), edges_to(i).Located(TopLoc_Location()));
+  for (int i = 1; i <= faces_from.Extent(); ++i) {
+    const TopoDS_Shape a = faces_from(i).Located(TopLoc_Location()).Oriented(TopAbs_FORWARD);
+    const TopoDS_Shape b = faces_to(i).Located(TopLoc_Location()).Oriented(TopAbs_FORWARD);
+    if (!face_of.emplace(a.TShape().get(), b).second) continue;
+    TopExp_Explorer ea(a, TopAbs_EDGE), eb(b, TopAbs_EDGE);
+    for (; ea.More() && eb.More(); ea.Next(), eb.Next())
+      if (!edge_of.IsBound(ea.Current())) edge_of.Bind(ea.Current(), eb.Current());
+    if (ea.More() || eb.More()) return std::nullopt;
+  }
+  auto face = [&](const TopoDS_Face& f) -> std::optional<TopoDS_Face> {
+    auto it = face_of.find(f.TShape().get());
+    if (it == face_of.end()) return std::nullopt;
+    return TopoDS::Face(it->second.Located(f.Location()).Oriented(f.Orientation()));
+  };
+  auto edge = [&](const TopoDS_Edge& e) -> std::optional<TopoDS_Edge> {
+    const TopoDS_Shape* found = edge_of.Seek(e);
+    if (!found) return std::nullopt;
+    return TopoDS::Edge(found->Oriented(e.Orientation()));
+  };
+  brep::Model out;
+  out.survey = model.survey;
+  for (const brep::Primitive& p : model.primitives) {
+    brep::Primitive q;
+    q.kind = p.kind;
+    for (const TopoDS_Face& f : p.faces) {
+      auto g = face(f);
+      if (!g) return std::nullopt;
+      q.faces.push_back(*g);
+    }
+    for (const TopoDS_Edge& e : p.edges) {
+      auto g = edge(e);
+      if (!g) return std::nullopt;
+      q.edges.push_back(*g);
+    }
+    for (const brep::EdgeUse& u : p.uses) {
+      auto g = edge(u.edge);
+      auto h = face(u.face);
+      if (!g || !h) return std::nullopt;
+      q.uses.push_back({*g, *h});
+    }
+    TopLoc_Location loc;
+    if (p.kind == PrimitiveKind::surface) {
+      if (q.faces.empty()) return std::nullopt;
+      const Handle(Geom_Surface) s = BRep_Tool::Surface(q.faces.front(), loc);
+      q.surface = Handle(Geom_BSplineSurface)::DownCast(s.IsNull() ? s : brep::unwrap(s));
+      if (q.surface.IsNull()) return std::nullopt;
+    } else {
+      if (q.edges.empty()) return std::nullopt;
+      double f = 0, l = 0;
+      const Handle(Geom_Curve) c = BRep_Tool::Curve(q.edges.front(), loc, f, l);
+      q.curve = Handle(Geom_BSplineCurve)::DownCast(c.IsNull() ? c : brep::unwrap(c));
+      if (q.curve.IsNull()) return std::nullopt;
+    }
+    out.primitives.push_back(std::move(q));
+  }
+  return out;
+}
+
 /// Area and volume drift is accepted up to 1e-10 (issue 3), or up to twice what the adaptive
 /// integrator itself wanders on the cover between two requested precisions: on some trimmed
 /// B-spline faces OCCT's integrator cannot resolve 1e-10, while the pointwise deviations (by
@@ -412,21 +493,39 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   std::vector<bool> unmarked(l.model.primitives.size(), false);
   Marking marking;
   auto marked = Result<EmbedReport>(fail(Errc::internal, "not marked"));
+  std::optional<TopoDS_Shape> spare;  // an unmarked copy of the shape, for the next attempt
   for (int attempt = 0;; ++attempt) {
     if (attempt > 0) {
-      // The failed attempt changed the shape in place: read the cover again.
-      auto again = load(in, options.code, reexport);
-      if (!again) return Unexpected(again.error());
-      if (again->model.survey.record.slots.size() != record.slots.size())
-        return fail(Errc::internal, in.string() + ": a second read found other slots");
-      l = std::move(*again);
+      // The failed attempt changed the shape in place: continue on the unmarked copy taken before
+      // it (the XDE document shares its geometry with the read shape: re-export reads again).
+      std::optional<brep::Model> moved;
+      if (spare && !reexport) {
+        auto carried = occt::guarded("carrying the model over", [&]() -> Result<std::optional<brep::Model>> {
+          return carried_over(l.model, l.read.shape, *spare);
+        });
+        if (!carried) return Unexpected(carried.error());
+        moved = std::move(*carried);
+      }
+      if (moved) {
+        l.read.shape = *spare;
+        l.model = std::move(*moved);
+      } else {
+        auto again = load(in, options.code, reexport);
+        if (!again) return Unexpected(again.error());
+        if (again->model.survey.record.slots.size() != record.slots.size())
+          return fail(Errc::internal, in.string() + ": a second read found other slots");
+        l = std::move(*again);
+      }
     }
     marking = marking_without(l, unmarked, *symbols);
     std::vector<brep::FaceBlame> blame;
     std::optional<MarkCheck> last_check;
+    spare.reset();
     marked = occt::guarded("marking the shape", [&]() -> Result<EmbedReport> {
+      // The cover of the check, which only reads it: unmarked, it is also the next attempt's shape.
       auto cover_shape = deep_copy(l.read.shape);
       if (!cover_shape) return Unexpected(cover_shape.error());
+      spare = *cover_shape;
       auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
       if (!report) return Unexpected(report.error());
       auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, &blame);
