@@ -31,3 +31,9 @@ add_executable(knotmark_reread_tolerances reread_tolerances.cpp)
 set_target_properties(knotmark_reread_tolerances PROPERTIES OUTPUT_NAME knotmark-reread-tolerances)
 knotmark_link_occt(knotmark_reread_tolerances PRIVATE)
 knotmark_warnings(knotmark_reread_tolerances)
+
+# knotmark-reread-topology ORIGINAL MARKED: faces whose edge count differs after OCCT's read.
+add_executable(knotmark_reread_topology reread_topology.cpp)
+set_target_properties(knotmark_reread_topology PROPERTIES OUTPUT_NAME knotmark-reread-topology)
+knotmark_link_occt(knotmark_reread_topology PRIVATE)
+knotmark_warnings(knotmark_reread_topology)

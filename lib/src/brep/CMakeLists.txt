@@ -9,6 +9,7 @@ target_sources(knotmark_knotmark PRIVATE
   face_print.cpp
   similarity.cpp
   extract.cpp
-  check.cpp)
+  check.cpp
+  heal_check.cpp)
 # Fingerprints hash control nets with BLAKE2b (crypto_generichash).
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)

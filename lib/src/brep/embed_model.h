@@ -18,9 +18,10 @@ Result<EmbedReport> embed_model(const Model& model, TopoDS_Shape& shape, std::sp
 
 /// A changed face that a failed figure of the check belongs to, and the primitives of `model`
 /// that changed it (its surface's and its edges' curves'): leaving those unmarked leaves the face
-/// bit-identical to the cover's.
+/// bit-identical to the cover's. Kinds: invalid after the mark (BRepCheck), carrying the area or
+/// volume drift, or healed into another topology when OCCT reads the marked file (heal_check.h).
 struct FaceBlame {
-  enum class Kind : std::uint8_t { invalid, drift } kind = Kind::invalid;
+  enum class Kind : std::uint8_t { invalid, drift, reread } kind = Kind::invalid;
   int face = 0;                          ///< index in TopExp::MapShapes(shape, TopAbs_FACE), from 1
   std::string why;                       ///< e.g. "invalid when marked (SelfIntersectingWire)"
   std::vector<std::size_t> primitives;   ///< indices into model.primitives

@@ -18,6 +18,7 @@
 
 #include "brep/embed_model.h"
 #include "brep/face_print.h"
+#include "brep/heal_check.h"
 #include "brep/model.h"
 #include "brep/occt_guard.h"
 #include "knotmark/brep.h"
@@ -283,6 +284,15 @@ Result<Spliced> splice(const Loaded& l, const Marking& marking, const EmbedRepor
   return Spliced{std::move(*bytes), diff->changed.size(), diff->appended.size()};
 }
 
+/// OCCT's plain read of `bytes`, through a scratch file at `scratch` (removed after).
+Result<step::ReadModel> read_bytes(const std::string& bytes, const fs::path& scratch) {
+  if (auto ok = step::write_file_atomically(scratch, bytes); !ok) return Unexpected(ok.error());
+  auto model = step::read_step(scratch);
+  std::error_code ec;
+  fs::remove(scratch, ec);
+  return model;
+}
+
 /// Area and volume drift is accepted up to 1e-10 (issue 3), or up to twice what the adaptive
 /// integrator itself wanders on the cover between two requested precisions: on some trimmed
 /// B-spline faces OCCT's integrator cannot resolve 1e-10, while the pointwise deviations (by
@@ -412,7 +422,9 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   std::vector<bool> unmarked(l.model.primitives.size(), false);
   Marking marking;
   auto marked = Result<EmbedReport>(fail(Errc::internal, "not marked"));
+  std::optional<Spliced> probed;  // the text of the last attempt, when its re-read was compared
   for (int attempt = 0;; ++attempt) {
+    probed.reset();
     if (attempt > 0) {
       // The failed attempt changed the shape in place: read the cover again.
       auto again = load(in, options.code, reexport);
@@ -435,11 +447,25 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
       summary.check = exactness_of(*check);
       if (!summary.check.passed)
         return fail(Errc::internal, "the marked shape failed its exactness check: " + check->summary());
+      if (reexport) return report;
+      // OCCT's healing can read a marked face into another topology than the cover's, from
+      // the file's data before healing that memory no longer holds (heal_check.h): read the
+      // marked text as a user will, and blame the faces it heals otherwise.
+      auto spliced = splice(l, marking, *report);
+      if (!spliced) return Unexpected(spliced.error());
+      auto reread = read_bytes(spliced->bytes, out.parent_path() / (".knotmark-heal-" + std::to_string(::getpid()) + ".step"));
+      if (!reread) return Unexpected(reread.error());
+      blame = brep::reread_topology_blame(*cover_shape, l.read.shape, reread->shape, marking.model);
+      if (!blame.empty())
+        return fail(Errc::internal, "OCCT's read of the marked file heals " + std::to_string(blame.size()) +
+                                        " marked face(s) otherwise than the cover's: " + blame.front().why);
+      probed = std::move(*spliced);
       return report;
     });
     if (marked || !last_check || blame.empty()) break;
-    // Only the figures that failed are blamed: validity, else the drift beyond its allowance; a
-    // failure of another figure (a deviation, a raised tolerance) is not attributed to faces.
+    // Only the figures that failed are blamed: validity, else the drift beyond its allowance, or
+    // the topology of the re-read (only probed after a passing check); a failure of another
+    // figure (a deviation, a raised tolerance) is not attributed to faces.
     const bool geometry_failed = last_check->valid_before && !last_check->valid_after;
     if (!geometry_failed && !last_check->geometry_passed()) break;
     std::size_t newly = 0;
@@ -476,7 +502,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
     if (!bytes) return Unexpected(bytes.error());
     written.bytes = std::move(*bytes);
   } else {
-    auto spliced = splice(l, marking, *marked);
+    auto spliced = probed ? Result<Spliced>(std::move(*probed)) : splice(l, marking, *marked);
     if (!spliced) return Unexpected(spliced.error());
     written = std::move(*spliced);
   }
