@@ -12,10 +12,6 @@ namespace knotmark::corpus {
 
 inline const std::map<std::string, std::string>& corpus_known_defects() {
   static const std::map<std::string, std::string> defects = {
-      {"occt__ec_turbine-A.stp",
-       "OCCT's healing adds a degenerated edge at a corner of the face on #5565 when it re-reads the marked file (130 -> 131 or 132 edges, symbol-dependent): the file's vertex lies 1.6e-6 off its curve's start, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
-      {"occt__r0901_ec.stp",
-       "OCCT's healing adds a degenerated edge at a corner of the face on #5206 when it re-reads the marked file (1136 -> 1137 edges): a file pcurve ends 3.75e-6 short of the LINE pcurve at u_max, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
       {"occt__trj3_s1-id-203.stp",
        "brep suite (every slot marked): BRepGProp's area of one marked face (face 12) differs by 1.4e-8 of the face between cover and stego at every eps down to 1e-14 (1.2e-9 of the model, noise 5e-10), with pointwise deviations of 1e-16; embed_file leaves that face's slots unmarked and passes the pipeline suite"},
   };

@@ -149,6 +149,7 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
       return;
     }
     require(summary->check.passed, "in-memory check: " + summary->check.summary);
+    for (const std::string& why : summary->unmarked_reasons) std::cout << "[unmarked] " << why << '\n';
     require(summary->instances_rewritten > 0, "no instance rewritten");
 
     // (a) a clean splice: check_splice names every changed and appended instance.

@@ -6,8 +6,8 @@
 // where the file's pcurves leave a 2-D gap, ShapeFix_Wire either closes it or inserts an edge,
 // by comparing the gap with max(UResolution, VResolution) of the surface at that precision
 // (ShapeAnalysis_Wire::CheckDegenerated / CheckLacking / CheckGap2d). On occt ec_turbine-A (face
-// on #5565) the file leaves a gap of 1.5e-5 in v; the cover's resolution is 4.9e-5, so the read
-// closes it, by recomputing both pcurves; the marked surface's is 7.8e-6 and the mapped gap
+// on #5565) the file leaves a gap of about 1e-5 in v; the cover's resolution is 4.9e-5, so the
+// read closes it, recomputing both pcurves; the marked surface's is 7.8e-6 and the mapped gap
 // 1.9e-5, so the re-read inserts a degenerated edge. ShapeAnalysis_Wire run on the healed faces
 // in memory (cover and stego, at the reader's precision) sees gaps of 1e-15 on both sides at
 // that corner and predicts nothing, and it flagged another corner that the re-read left alone:
