@@ -84,6 +84,18 @@ Result<EmbedReport> embed(TopoDS_Shape& shape, std::span<const std::uint32_t> sy
 /// A deep copy (topology and geometry, sharing kept), e.g. to keep the cover before embed.
 Result<TopoDS_Shape> deep_copy(const TopoDS_Shape& shape);
 
+/// Which integrator produced a MarkCheck's area and volume figures.
+enum class AreaIntegrator : std::uint8_t {
+  /// OCCT's adaptive BRepGProp integrals of cover and stego, each on its own (eps 1e-10, refined
+  /// down to 1e-14 where they disagree); its own noise is reported and excused.
+  adaptive,
+  /// One fixed Gauss–Legendre rule over the cover's parametric domain for each changed face and
+  /// its marked copy, the stego integrand taken at the mapped nodes (internal check of a marked
+  /// copy only): a faithful mark agrees to rounding, so there is no noise to excuse.
+  paired,
+};
+const char* to_string(AreaIntegrator integrator) noexcept;
+
 /// The exactness figures of a mark (issue 3). Deviations are relative to the cover's model size.
 struct MarkCheck {
   bool valid_before = false, valid_after = false;  ///< BRepCheck_Analyzer
@@ -94,14 +106,21 @@ struct MarkCheck {
   double max_tolerance_raise = 0;  ///< max over edges of (after − before), ≤ 0 when none was raised
   double area_before = 0, area_after = 0, area_drift_rel = 0;
   double volume_before = 0, volume_after = 0, volume_drift_rel = 0;
-  /// Areas and volumes come from OCCT's adaptive integrator (BRepGProp), face by face, on the
+  /// The totals (area_before, volume_before: only the drifts' denominators) are OCCT's fixed
+  /// Gauss order over all faces of the cover. The changes are integrated face by face on the
   /// faces whose data differ from the cover's (the others are bit-identical and cancel exactly),
-  /// at eps 1e-10; where the drift exceeds 1e-10, the faces that carry it are integrated again on
-  /// both sides at 1e-12, 1e-13, 1e-14 (finest_eps: the finest used) and the drifts are those of
-  /// the finest integrals. The noise: how far those faces' 1e-10 integrals were from the finer
-  /// ones, the larger of cover and stego, relative to the total (0 when nothing was refined).
+  /// by `integrator`: check_mark always uses the adaptive one; the pipeline's check of its marked
+  /// copy (check_marked_model) the paired rule on every changed face it applies to
+  /// (faces_paired of them; B-spline and elementary surfaces with pcurves) and the adaptive one
+  /// on the rest. Adaptive faces: eps 1e-10; where the drift exceeds 1e-10, the faces that carry
+  /// it are integrated again on both sides at 1e-12, 1e-13, 1e-14 (finest_eps: the finest used)
+  /// and the drifts are those of the finest integrals. The noise: how far those faces' 1e-10
+  /// integrals were from the finer ones, the larger of cover and stego, relative to the total
+  /// (0 when nothing was refined; paired faces never are: their rule has no noise to excuse).
   double area_noise_rel = 0, volume_noise_rel = 0;
   double finest_eps = 1e-10;
+  AreaIntegrator integrator = AreaIntegrator::adaptive;
+  std::size_t faces_paired = 0;  ///< changed faces whose change the paired rule measured
   /// Faces whose data differ from the cover's: the ones integrated, checked by BRepCheck and
   /// along their boundaries (all faces when the topologies do not correspond).
   std::size_t faces_compared = 0;

@@ -9,6 +9,10 @@ target_sources(knotmark_knotmark PRIVATE
   face_print.cpp
   similarity.cpp
   extract.cpp
-  check.cpp)
+  check.cpp
+  quadrature.cpp)
 # Fingerprints hash control nets with BLAKE2b (crypto_generichash).
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)
+# Gauss–Legendre nodes for the check's paired quadrature (Boost.Math, header-only; build-only use).
+find_package(Boost 1.71 REQUIRED)
+target_link_libraries(knotmark_knotmark PRIVATE $<BUILD_INTERFACE:Boost::headers>)

@@ -32,6 +32,7 @@
 #include <optional>
 #include <utility>
 #include <cmath>
+#include <span>
 #include <sstream>
 #include <functional>
 #include <future>
@@ -39,6 +40,7 @@
 #include "brep/embed_model.h"
 #include "brep/model.h"
 #include "brep/occt_guard.h"
+#include "brep/quadrature.h"
 
 namespace knotmark {
 namespace {
@@ -71,10 +73,7 @@ constexpr double refinement_eps[] = {1e-12, 1e-13, 1e-14};
 // at the check's precision. The volume of each face is taken relative to one point, the same for
 // both shapes, so that the per-face volumes compare (the total does not depend on the point).
 
-/// The integrals of one face occurrence at `eps` (< 1: adaptive; else OCCT's fixed Gauss order).
-struct FaceIntegrals {
-  double area = 0, volume = 0;
-};
+using brep::FaceIntegrals;
 /// One BRepGProp integrator (Sinert: area, Vinert: volume) over a face: adaptive below eps 1,
 /// else OCCT's fixed Gauss order; over the face's wires unless it has none (natural bounds).
 template <class Integrator>
@@ -350,6 +349,14 @@ std::function<bool(int)>& check_fault() {
 
 void brep::set_check_fault_for_testing(std::function<bool(int face)> fault) { check_fault() = std::move(fault); }
 
+const char* to_string(AreaIntegrator integrator) noexcept {
+  switch (integrator) {
+    case AreaIntegrator::adaptive: return "adaptive";
+    case AreaIntegrator::paired: return "paired";
+  }
+  return "?";
+}
+
 bool MarkCheck::passed() const noexcept {
   return geometry_passed() && area_drift_rel <= property_tolerance_rel && volume_drift_rel <= property_tolerance_rel;
 }
@@ -369,6 +376,7 @@ std::string MarkCheck::summary() const {
      << " (noise " << area_noise_rel << "), volume drift " << volume_drift_rel << " (noise " << volume_noise_rel << ")" << ", eval dev " << max_eval_deviation_rel << ", proj dev "
      << max_projection_deviation_rel << ", boundary dev " << max_boundary_deviation_rel << ", primitives " << primitives_compared << " (unmatched "
      << primitives_unmatched << "), faces compared " << faces_compared;
+  os << ", integrator " << to_string(integrator) << " (" << faces_paired << " faces paired)";
   if (finest_eps < 1e-10) os << ", integrated down to eps " << finest_eps << " where cover and stego disagreed";
   if (!invalid_after.empty()) os << ", invalid after: " << invalid_after;
   return os.str();
@@ -433,8 +441,30 @@ class PrimitivesOfFaces {
   std::map<const TopoDS_TShape*, std::size_t> of_;
 };
 
+/// The maps of each marked surface of `marked` (a model of the stego), by its stego handle, from
+/// the maps embed applied (parallel to the record's slots); surfaces without a slot are absent.
+std::map<const Standard_Transient*, brep::SurfaceMaps> surface_maps(const brep::Model& marked,
+                                                                     std::span<const MobiusMap> maps) {
+  std::map<const Standard_Transient*, brep::SurfaceMaps> out;
+  const CoverRecord& record = marked.survey.record;
+  for (std::size_t k = 0; k < record.slots.size() && k < maps.size(); ++k) {
+    const SlotRecord& slot = record.slots[k];
+    if (slot.kind == SlotKind::curve) continue;
+    const brep::Primitive& p = marked.primitives[slot.primitive];
+    if (p.surface.IsNull()) continue;
+    brep::SurfaceMaps& m = out[p.surface.get()];
+    (slot.kind == SlotKind::surface_v ? m.v : m.u) = maps[k];
+  }
+  return out;
+}
+
+/// How check_marked_model integrates (nullptr in check: adaptive).
+struct PairedRule {
+  std::span<const MobiusMap> maps;
+};
+
 Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const brep::Model* marked,
-                        std::vector<brep::FaceBlame>* blame) {
+                        std::vector<brep::FaceBlame>* blame, const PairedRule* paired = nullptr) {
   return occt::guarded("check_mark", [&]() -> Result<MarkCheck> {
     if (cover.IsNull() || stego.IsNull()) return fail(Errc::invalid_argument, "check_mark: null shape");
     MarkCheck c;
@@ -524,7 +554,8 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
       }
 
     // Area and volume: the totals at OCCT's fixed Gauss order (they are only the denominators),
-    // the changed faces adaptively on both sides; unchanged faces cancel exactly.
+    // the changed faces by the paired rule where it applies, else adaptively on both sides;
+    // unchanged faces cancel exactly.
     TopTools_IndexedMapOfShape solids;
     TopExp::MapShapes(cover, TopAbs_SOLID, solids);
     const bool with_volume = solids.Extent() > 0;
@@ -571,9 +602,37 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
       Integrals cover_side = side(g0);
       return std::pair{std::move(cover_side), stego_side.get()};
     };
-    std::vector<std::size_t> every(g0.size());
-    for (std::size_t k = 0; k < every.size(); ++k) every[k] = k;
-    auto [i0, i1] = both(every, gprop_eps);
+    // The paired rule (check_marked_model): each changed face pair at once, with the maps of its
+    // stego surface (identity for a surface without a slot: a face changed by its edges only).
+    std::vector<bool> by_rule(g0.size(), false);
+    Integrals i0(g0.size()), i1(g0.size());
+    if (paired && marked && corresponds) {
+      c.integrator = AreaIntegrator::paired;
+      const auto maps_of = surface_maps(*marked, paired->maps);
+      for (std::size_t k = 0; k < g0.size(); ++k) {
+        TopLoc_Location loc;
+        const Handle(Geom_Surface) s1 = BRep_Tool::Surface(changed1[k], loc);
+        if (s1.IsNull()) continue;
+        const auto m = maps_of.find(brep::unwrap(s1).get());
+        const brep::SurfaceMaps maps = m == maps_of.end() ? brep::SurfaceMaps{} : m->second;
+        const auto x = brep::paired_integrals(changed0[k], changed1[k], maps, origin, with_volume);
+        if (!x) continue;
+        i0[k] = x->cover;
+        i1[k] = x->stego;
+        by_rule[k] = true;
+        ++c.faces_paired;
+      }
+    }
+    std::vector<std::size_t> adaptive;
+    for (std::size_t k = 0; k < g0.size(); ++k)
+      if (!by_rule[k]) adaptive.push_back(k);
+    {
+      auto [a0, a1] = both(adaptive, gprop_eps);
+      for (std::size_t j = 0; j < adaptive.size(); ++j) {
+        i0[adaptive[j]] = a0[j];
+        i1[adaptive[j]] = a1[j];
+      }
+    }
     const Integrals first0 = i0, first1 = i1;
     auto change = [&](double FaceIntegrals::*what) {
       double d = 0;
@@ -614,9 +673,9 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     for (double eps : refinement_eps) {
       if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
       const std::vector<bool> pick = drift_carriers();
-      std::vector<std::size_t> which;
+      std::vector<std::size_t> which;  // the paired rule has no finer request: its figure stands
       for (std::size_t k = 0; k < pick.size(); ++k)
-        if (pick[k]) which.push_back(k);
+        if (pick[k] && !by_rule[k]) which.push_back(k);
       if (which.empty()) break;
       auto [r0, r1] = both(which, eps);
       for (std::size_t j = 0; j < which.size(); ++j) {
@@ -789,8 +848,13 @@ Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& steg
 }
 
 Result<MarkCheck> brep::check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Model& marked,
-                                           std::vector<FaceBlame>* blame) {
-  return check(cover, stego, &marked, blame);
+                                           std::span<const MobiusMap> maps, std::vector<FaceBlame>* blame,
+                                           AreaIntegrator integrator) {
+  if (maps.size() != marked.survey.record.slots.size())
+    return fail(Errc::invalid_argument, "check_marked_model: " + std::to_string(maps.size()) + " maps for " +
+                                            std::to_string(marked.survey.record.slots.size()) + " slots");
+  const PairedRule rule{maps};
+  return check(cover, stego, &marked, blame, integrator == AreaIntegrator::paired ? &rule : nullptr);
 }
 
 }  // namespace knotmark

@@ -32,9 +32,14 @@ struct FaceBlame {
 /// receives the changed faces that are invalid after the mark (kind invalid), and, when the area
 /// or volume drift exceeds 1e-10, the faces that carry it (kind drift: the largest disagreements
 /// until the rest is at most a tenth of the bound); nothing is computed for it when the check
-/// passes. Errors as check_mark.
+/// passes. `maps` are the maps embed_model applied (EmbedReport::maps, parallel to
+/// model.survey.record.slots); with AreaIntegrator::paired (the default) they let the area and
+/// volume of each changed face and its copy be integrated by the paired rule (quadrature.h),
+/// faces it does not apply to adaptively; AreaIntegrator::adaptive integrates all as check_mark.
+/// Errors as check_mark, and invalid_argument when maps.size() is not the model's slot count.
 Result<MarkCheck> check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& shape, const Model& model,
-                                     std::vector<FaceBlame>* blame = nullptr);
+                                     std::span<const MobiusMap> maps, std::vector<FaceBlame>* blame = nullptr,
+                                     AreaIntegrator integrator = AreaIntegrator::paired);
 
 /// Test hook: while set, check_marked_model treats every changed face of the marked shape for
 /// which it returns true (argument: its TopExp face index, from 1) as invalid after the mark.

@@ -429,7 +429,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
       if (!cover_shape) return Unexpected(cover_shape.error());
       auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
       if (!report) return Unexpected(report.error());
-      auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, &blame);
+      auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, report->maps, &blame);
       if (!check) return Unexpected(check.error());
       last_check = *check;
       summary.check = exactness_of(*check);
