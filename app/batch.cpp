@@ -204,6 +204,18 @@ int run_batch(const BatchOptions& o) {
   std::vector<Job> jobs;
   for (std::size_t i = 0; i < all->size(); ++i)
     if (i % shard->second == shard->first) jobs.push_back((*all)[i]);
+  // Largest files first, so that with -j N no worker is left with a big file after the others
+  // ran dry (the results are reported in row order all the same).
+  auto bytes = [](const Job& j) {
+    std::error_code ec;
+    const auto n = fs::file_size(j.input, ec);
+    return ec ? std::uintmax_t(0) : n;
+  };
+  std::vector<std::uintmax_t> sizes(jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i) sizes[i] = bytes(jobs[i]);
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
 
   const auto start = Clock::now();
   std::vector<std::pair<Job, Outcome>> results;
@@ -221,12 +233,12 @@ int run_batch(const BatchOptions& o) {
       if (pid < 0) return report_error({Errc::internal, "cannot start a worker process"}, o.mark.json);
       if (pid == 0) {
         ::close(fds[0]);
-        const std::string line = encode(run_job(jobs[next], o, *options, *key)) + "\n";
+        const std::string line = encode(run_job(jobs[order[next]], o, *options, *key)) + "\n";
         [[maybe_unused]] auto written = ::write(fds[1], line.data(), line.size());
         ::_exit(0);
       }
       ::close(fds[1]);
-      running[pid] = {jobs[next++], fds[0], {}};
+      running[pid] = {jobs[order[next++]], fds[0], {}};
     }
     // Collect output until some worker closes its pipe, then reap it.
     std::vector<pollfd> polls;
