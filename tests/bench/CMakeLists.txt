@@ -38,3 +38,9 @@ set_target_properties(knotmark_survey_dump PROPERTIES OUTPUT_NAME knotmark-surve
 target_link_libraries(knotmark_survey_dump PRIVATE knotmark::knotmark)
 knotmark_link_occt(knotmark_survey_dump PRIVATE)
 knotmark_warnings(knotmark_survey_dump)
+
+# knotmark-reread-topology ORIGINAL MARKED: faces whose edge count differs after OCCT's read.
+add_executable(knotmark_reread_topology reread_topology.cpp)
+set_target_properties(knotmark_reread_topology PROPERTIES OUTPUT_NAME knotmark-reread-topology)
+knotmark_link_occt(knotmark_reread_topology PRIVATE)
+knotmark_warnings(knotmark_reread_topology)

@@ -18,9 +18,10 @@ Result<EmbedReport> embed_model(const Model& model, TopoDS_Shape& shape, std::sp
 
 /// A changed face that a failed figure of the check belongs to, and the primitives of `model`
 /// that changed it (its surface's and its edges' curves'): leaving those unmarked leaves the face
-/// bit-identical to the cover's.
+/// bit-identical to the cover's. Kinds: invalid after the mark (BRepCheck), carrying the area or
+/// volume drift, or healed into another topology when OCCT reads the marked file (heal_check.h).
 struct FaceBlame {
-  enum class Kind : std::uint8_t { invalid, drift } kind = Kind::invalid;
+  enum class Kind : std::uint8_t { invalid, drift, reread } kind = Kind::invalid;
   int face = 0;                          ///< index in TopExp::MapShapes(shape, TopAbs_FACE), from 1
   std::string why;                       ///< e.g. "invalid when marked (SelfIntersectingWire)"
   std::vector<std::size_t> primitives;   ///< indices into model.primitives
@@ -32,9 +33,14 @@ struct FaceBlame {
 /// receives the changed faces that are invalid after the mark (kind invalid), and, when the area
 /// or volume drift exceeds 1e-10, the faces that carry it (kind drift: the largest disagreements
 /// until the rest is at most a tenth of the bound); nothing is computed for it when the check
-/// passes. Errors as check_mark.
+/// passes. `maps` are the maps embed_model applied (EmbedReport::maps, parallel to
+/// model.survey.record.slots); with AreaIntegrator::paired (the default) they let the area and
+/// volume of each changed face and its copy be integrated by the paired rule (quadrature.h),
+/// faces it does not apply to adaptively; AreaIntegrator::adaptive integrates all as check_mark.
+/// Errors as check_mark, and invalid_argument when maps.size() is not the model's slot count.
 Result<MarkCheck> check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& shape, const Model& model,
-                                     std::vector<FaceBlame>* blame = nullptr);
+                                     std::span<const MobiusMap> maps, std::vector<FaceBlame>* blame = nullptr,
+                                     AreaIntegrator integrator = AreaIntegrator::paired);
 
 /// Test hook: while set, check_marked_model treats every changed face of the marked shape for
 /// which it returns true (argument: its TopExp face index, from 1) as invalid after the mark.
