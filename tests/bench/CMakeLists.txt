@@ -31,3 +31,10 @@ add_executable(knotmark_reread_tolerances reread_tolerances.cpp)
 set_target_properties(knotmark_reread_tolerances PROPERTIES OUTPUT_NAME knotmark-reread-tolerances)
 knotmark_link_occt(knotmark_reread_tolerances PRIVATE)
 knotmark_warnings(knotmark_reread_tolerances)
+
+# One face's area, cover against marked copy: BRepGProp and an independent quadrature (docs/brep.md).
+add_executable(knotmark_face_area face_area.cpp)
+set_target_properties(knotmark_face_area PROPERTIES OUTPUT_NAME knotmark-face-area)
+target_link_libraries(knotmark_face_area PRIVATE knotmark::knotmark)
+knotmark_link_occt(knotmark_face_area PRIVATE)
+knotmark_warnings(knotmark_face_area)

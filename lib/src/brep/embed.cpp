@@ -93,6 +93,42 @@ double stored_tolerance(const TopoDS_Edge& e) { return Handle(BRep_TEdge)::DownC
 double stored_tolerance(const TopoDS_Vertex& v) { return Handle(BRep_TVertex)::DownCast(v.TShape())->Tolerance(); }
 
 
+/// A surface's parameter bounds as BRep_Tool::Surface(face) reports them (trimmed for an RTS).
+struct UvBounds {
+  double u1 = 0, u2 = 0, v1 = 0, v2 = 0;
+};
+
+/// Largest rounding step moved by keep_bound_sides, in ulps of the bound: an image end point that
+/// lands farther than this on the wrong side is left alone (that is no rounding: report, not mend).
+constexpr double bound_side_ulps = 8;
+
+/// Puts each end point of a pcurve image on the same side of the stego's bounds (below, on, above)
+/// as the cover's end point lies of the cover's bounds. The exact image keeps the side (the maps
+/// are increasing and fix the bounds), but its rounding can land an end point 1 ulp inside a bound
+/// exactly on it; OCCT 7.6 BRepTools::AddUVBounds clamps an edge's UV box to the surface bounds only
+/// when the box straddles a bound (strict <), so such an edge outside the bounds would widen the
+/// face's UV box, and BRepGProp_Gauss, which clamps every boundary point into that box, would
+/// integrate another domain (docs/brep.md, "Area drift of a marked face": cornetta face 84).
+/// `cover`: the pcurve as clamped on its range (its end poles are the end points the box starts from).
+void keep_bound_sides(Nurbs& image, const Nurbs& cover_pcurve, const UvBounds& cover, const UvBounds& stego) {
+  if (image.dim != 2 || cover_pcurve.dim != 2 || image.poles.size() < 4 || cover_pcurve.poles.size() < 4) return;
+  auto side = [](double x, double bound) { return x < bound ? -1 : (x > bound ? 1 : 0); };
+  auto keep = [&](double x, double& y, double bc, double bs) {
+    const int want = side(x, bc);
+    if (side(y, bs) == want) return;
+    const double step = bound_side_ulps * std::abs(std::nextafter(bs, 2 * bs + 1) - bs);
+    if (std::abs(y - bs) > step) return;
+    y = want == 0 ? bs : std::nextafter(bs, want < 0 ? -HUGE_VAL : HUGE_VAL);
+  };
+  const std::size_t end = image.poles.size() - 2, cover_end = cover_pcurve.poles.size() - 2;
+  for (auto [i, j] : {std::pair{std::size_t(0), std::size_t(0)}, std::pair{end, cover_end}}) {
+    for (auto [bc, bs] : {std::pair{cover.u1, stego.u1}, std::pair{cover.u2, stego.u2}})
+      keep(cover_pcurve.poles[j], image.poles[i], bc, bs);
+    for (auto [bc, bs] : {std::pair{cover.v1, stego.v1}, std::pair{cover.v2, stego.v2}})
+      keep(cover_pcurve.poles[j + 1], image.poles[i + 1], bc, bs);
+  }
+}
+
 }  // namespace
 
 Result<TopoDS_Shape> deep_copy(const TopoDS_Shape& shape) {
@@ -233,10 +269,18 @@ Result<EmbedReport> brep::embed_model(const brep::Model& model, TopoDS_Shape& sh
       auto sm = maps_of_surface.find(brep::unwrap(s).get());
       const PrimitiveMaps* uv = sm == maps_of_surface.end() ? nullptr : sm->second;
       if (!g && !uv) return {};
+      UvBounds cover_bounds, stego_bounds;
+      s->Bounds(cover_bounds.u1, cover_bounds.u2, cover_bounds.v1, cover_bounds.v2);
+      stego_bounds = cover_bounds;  // a B-spline keeps its end knots bit for bit
+      if (uv && !Handle(Geom_RectangularTrimmedSurface)::DownCast(s).IsNull()) {
+        // The trims as step 3 sets them.
+        if (uv->has_u) stego_bounds.u1 = uv->u(cover_bounds.u1), stego_bounds.u2 = uv->u(cover_bounds.u2);
+        if (uv->has_v) stego_bounds.v1 = uv->v(cover_bounds.v1), stego_bounds.v2 = uv->v(cover_bounds.v2);
+      }
       auto image = [&](const Handle(Geom2d_Curve)& c) -> Result<Handle(Geom2d_Curve)> {
         auto n = brep::pcurve_to_nurbs(c, f, l);
         if (!n) return fail(n.error().code, "embed: " + n.error().message);
-        Nurbs cur = std::move(*n);
+        Nurbs cur = *n;  // *n stays: its end points decide keep_bound_sides
         if (g) {
           auto r = reparameterize(cur, *g);
           if (!r) return fail(r.error().code, "embed: pcurve of a mapped edge: " + r.error().message);
@@ -246,6 +290,7 @@ Result<EmbedReport> brep::embed_model(const brep::Model& model, TopoDS_Shape& sh
           auto r = map_pcurve(cur, uv->u, uv->v);
           if (!r) return fail(r.error().code, "embed: pcurve on a mapped surface: " + r.error().message);
           cur = std::move(*r);
+          keep_bound_sides(cur, *n, cover_bounds, stego_bounds);
         }
         if (!positive(cur.weights) || !strictly_increasing(cur.knots.knots))
           return fail(Errc::internal, "embed: invalid pcurve image");
