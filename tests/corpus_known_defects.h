@@ -17,7 +17,7 @@ inline const std::map<std::string, std::string>& corpus_known_defects() {
       {"occt__r0901_ec.stp",
        "OCCT's healing adds a degenerated edge at a corner of the face on #5206 when it re-reads the marked file (1136 -> 1137 edges): a file pcurve ends 3.75e-6 short of the LINE pcurve at u_max, and ShapeAnalysis_Wire's lacking-edge test compares that 2-D gap with the surface's pole-based resolution, which the mark changes; surfaces agree to 1e-15"},
       {"occt__trj3_s1-id-203.stp",
-       "brep suite (every slot marked): BRepGProp's area of one marked face (face 12) differs by 1.4e-8 of the face between cover and stego at every eps down to 1e-14 (1.2e-9 of the model, noise 5e-10), with pointwise deviations of 1e-16; embed_file leaves that face's slots unmarked and passes the pipeline suite"},
+       "brep suite (every slot marked): OCCT's BRepGProp integrates the COVER's faces 41 and 45 wrongly, by 1.3e-8 and 1.4e-8 of the face at every eps down to 1e-14 (1.2e-9 of the model, noise 5e-10), while the marked faces integrate within 1e-13 and 6e-11 of an independent quadrature that gives cover = stego to 1e-15: BRepGProp_Gauss cuts the boundary integral only at a pcurve's own knots, with a Gauss order from its degree, and the cover's degree-3 hole pcurve crosses the C1 surface's knot lines inside its spans (docs/brep.md, 'Area drift of a marked face'); embed_file leaves those faces' slots unmarked and passes the pipeline suite"},
   };
   return defects;
 }
