@@ -32,6 +32,12 @@ set_target_properties(knotmark_reread_tolerances PROPERTIES OUTPUT_NAME knotmark
 knotmark_link_occt(knotmark_reread_tolerances PRIVATE)
 knotmark_warnings(knotmark_reread_tolerances)
 
+# knotmark-reread-topology ORIGINAL MARKED: faces whose edge count differs after OCCT's read.
+add_executable(knotmark_reread_topology reread_topology.cpp)
+set_target_properties(knotmark_reread_topology PROPERTIES OUTPUT_NAME knotmark-reread-topology)
+knotmark_link_occt(knotmark_reread_topology PRIVATE)
+knotmark_warnings(knotmark_reread_topology)
+
 # One face's area, cover against marked copy: BRepGProp and an independent quadrature (docs/brep.md).
 add_executable(knotmark_face_area face_area.cpp)
 set_target_properties(knotmark_face_area PROPERTIES OUTPUT_NAME knotmark-face-area)
