@@ -12,7 +12,9 @@
 #include <TopoDS_Iterator.hxx>
 #include <TopoDS_Vertex.hxx>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -98,9 +100,9 @@ struct UvBounds {
   double u1 = 0, u2 = 0, v1 = 0, v2 = 0;
 };
 
-/// Largest rounding step moved by keep_bound_sides, in ulps of the bound: an image end point that
-/// lands farther than this on the wrong side is left alone (that is no rounding: report, not mend).
-constexpr double bound_side_ulps = 8;
+/// Largest step keep_bound_sides mends, in units of rounding (epsilon × the direction's largest
+/// bound): an image end point farther than this on the wrong side is no rounding and is left alone.
+constexpr double bound_side_roundings = 8;
 
 /// Puts each end point of a pcurve image on the same side of the stego's bounds (below, on, above)
 /// as the cover's end point lies of the cover's bounds. The exact image keeps the side (the maps
@@ -113,19 +115,23 @@ constexpr double bound_side_ulps = 8;
 void keep_bound_sides(Nurbs& image, const Nurbs& cover_pcurve, const UvBounds& cover, const UvBounds& stego) {
   if (image.dim != 2 || cover_pcurve.dim != 2 || image.poles.size() < 4 || cover_pcurve.poles.size() < 4) return;
   auto side = [](double x, double bound) { return x < bound ? -1 : (x > bound ? 1 : 0); };
-  auto keep = [&](double x, double& y, double bc, double bs) {
+  // Rounding is relative to the magnitudes of the direction's parameters, not to the bound's own
+  // (a bound at 0 has no ulp to speak of).
+  const double u_scale = std::max(std::abs(stego.u1), std::abs(stego.u2));
+  const double v_scale = std::max(std::abs(stego.v1), std::abs(stego.v2));
+  auto keep = [&](double x, double& y, double bc, double bs, double scale) {
     const int want = side(x, bc);
     if (side(y, bs) == want) return;
-    const double step = bound_side_ulps * std::abs(std::nextafter(bs, 2 * bs + 1) - bs);
+    const double step = bound_side_roundings * std::numeric_limits<double>::epsilon() * std::max(scale, 1e-300);
     if (std::abs(y - bs) > step) return;
     y = want == 0 ? bs : std::nextafter(bs, want < 0 ? -HUGE_VAL : HUGE_VAL);
   };
   const std::size_t end = image.poles.size() - 2, cover_end = cover_pcurve.poles.size() - 2;
   for (auto [i, j] : {std::pair{std::size_t(0), std::size_t(0)}, std::pair{end, cover_end}}) {
     for (auto [bc, bs] : {std::pair{cover.u1, stego.u1}, std::pair{cover.u2, stego.u2}})
-      keep(cover_pcurve.poles[j], image.poles[i], bc, bs);
+      keep(cover_pcurve.poles[j], image.poles[i], bc, bs, u_scale);
     for (auto [bc, bs] : {std::pair{cover.v1, stego.v1}, std::pair{cover.v2, stego.v2}})
-      keep(cover_pcurve.poles[j + 1], image.poles[i + 1], bc, bs);
+      keep(cover_pcurve.poles[j + 1], image.poles[i + 1], bc, bs, v_scale);
   }
 }
 
