@@ -172,9 +172,15 @@ TEST(BrepQuadrature, AdaptiveStillSelectable) {
   EXPECT_EQ(c.faces_paired, 0u);
   EXPECT_GT(c.faces_compared, 0u);
   EXPECT_LE(c.area_drift_rel, 1e-10) << c.summary();
-  // And the two integrators measure the same change of the totals' denominators.
+  // And the paired check's totals are the rule's over the cover, as accurate as the rule (the
+  // adaptive check's are OCCT's fixed order, up to 1e-5 off on B-spline faces).
   const MarkCheck p = checked(m);
-  EXPECT_NEAR(p.area_before, c.area_before, 1e-12 * c.area_before);
+  GProp_GProps a, v;
+  BRepGProp::SurfaceProperties(m.cover, a, 1e-12);
+  BRepGProp::VolumeProperties(m.cover, v, 1e-12);
+  EXPECT_NEAR(p.area_before, a.Mass(), rule_vs_adaptive_bound * a.Mass());
+  EXPECT_NEAR(p.volume_before, v.Mass(), rule_vs_adaptive_bound * v.Mass());
+  EXPECT_NEAR(c.area_before, a.Mass(), 1e-5 * a.Mass());
 }
 
 TEST(BrepQuadrature, WrongMapCountRefused) {

@@ -106,8 +106,9 @@ struct MarkCheck {
   double max_tolerance_raise = 0;  ///< max over edges of (after − before), ≤ 0 when none was raised
   double area_before = 0, area_after = 0, area_drift_rel = 0;
   double volume_before = 0, volume_after = 0, volume_drift_rel = 0;
-  /// The totals (area_before, volume_before: only the drifts' denominators) are OCCT's fixed
-  /// Gauss order over all faces of the cover. The changes are integrated face by face on the
+  /// The totals (area_before, volume_before: only the drifts' denominators) are the cover's, over
+  /// all its faces: by the paired rule when it measured every changed face and applies to all the
+  /// others, else by OCCT's fixed Gauss order (1e-8–1e-5 off on B-spline faces). The changes are integrated face by face on the
   /// faces whose data differ from the cover's (the others are bit-identical and cancel exactly),
   /// by `integrator`: check_mark always uses the adaptive one; the pipeline's check of its marked
   /// copy (check_marked_model) the paired rule on every changed face it applies to

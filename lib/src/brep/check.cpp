@@ -572,11 +572,6 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
       }
       return t;
     };
-    // eps ≥ 1: the fixed order, whose error (1e-8–1e-5 on B-spline faces) is nothing to a denominator.
-    const FaceIntegrals total = sum(o0, 1.0);
-    const double area_scale = std::max(std::abs(total.area), 1e-300);
-    const double volume_scale = std::max(std::abs(total.volume), 1e-300);
-
     // The groups compared: each changed face with its counterpart, or all faces of each side
     // when the topologies do not correspond.
     std::vector<std::vector<TopoDS_Face>> g0, g1;
@@ -633,6 +628,29 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
         i1[adaptive[j]] = a1[j];
       }
     }
+    // The totals, only denominators: by the paired rule when it took every changed face (their
+    // cover sides are at hand) and applies to every other face, else at OCCT's fixed Gauss order
+    // (eps ≥ 1), whose error (1e-8–1e-5 on B-spline faces) is nothing to a denominator. Never a
+    // mix: OCCT's Vinert and the rule use different per-face forms of the divergence theorem, which
+    // only agree summed over a closed shell.
+    auto rule_total = [&]() -> std::optional<FaceIntegrals> {
+      if (c.faces_paired != g0.size()) return std::nullopt;
+      FaceIntegrals t;
+      for (std::size_t i = 0, k = 0; i < o0.size(); ++i) {
+        std::optional<FaceIntegrals> x;
+        if (changed[i]) x = i0[k++];
+        else x = brep::face_integrals(o0[i], origin, with_volume);
+        if (!x) return std::nullopt;
+        t.area += x->area;
+        t.volume += x->volume;
+      }
+      return t;
+    };
+    std::optional<FaceIntegrals> by_rule_total;
+    if (c.integrator == AreaIntegrator::paired) by_rule_total = rule_total();
+    const FaceIntegrals total = by_rule_total ? *by_rule_total : sum(o0, 1.0);
+    const double area_scale = std::max(std::abs(total.area), 1e-300);
+    const double volume_scale = std::max(std::abs(total.volume), 1e-300);
     const Integrals first0 = i0, first1 = i1;
     auto change = [&](double FaceIntegrals::*what) {
       double d = 0;
