@@ -121,7 +121,8 @@ const XdeModule& xde_module() {
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       const char* why = ::dlerror();
-      m.error = "cannot load the XDE module " + path + (why ? std::string(": ") + why : std::string());
+      m.error = "cannot load the XDE module " + path + (why ? std::string(": ") + why : std::string()) +
+                "; KNOTMARK_XDE_MODULE gives its path";
       return m;
     }
     m.read = reinterpret_cast<XdeReadFunction>(::dlsym(handle, "knotmark_xde_read"));
