@@ -39,6 +39,21 @@ nlohmann::json faces_json(const GeometryComparison& g) {
           {"non_identical", list}};
 }
 
+nlohmann::json registration_json(const GeometryComparison& g) {
+  if (!g.registration) return nullptr;
+  const Registration& r = *g.registration;
+  return {{"scale", r.scale}, {"angle_deg", r.angle_deg}, {"axis", r.axis}, {"translation", r.translation}};
+}
+
+void print_registration(const GeometryComparison& g) {
+  if (!g.registration) return;
+  const Registration& r = *g.registration;
+  std::cout << "similarity: the suspect is the cover moved and rescaled (scale " << r.scale << ", rotation "
+            << r.angle_deg << " deg about (" << r.axis[0] << ", " << r.axis[1] << ", " << r.axis[2]
+            << "), translation (" << r.translation[0] << ", " << r.translation[1] << ", " << r.translation[2]
+            << ")); faces compared after undoing it\n";
+}
+
 void print_faces(const GeometryComparison& g) {
   if (!g.faces_compared) {
     std::cout << "faces: per-face verdicts unavailable (the cover record predates face prints; "
@@ -84,7 +99,9 @@ void add_verify(CLI::App& app, Runner& run) {
                   "Every face of the cover is judged: identical, reparameterized only (the mark's Moebius\n"
                   "maps), modified (a face at the same place whose geometry differs), missing; suspect faces\n"
                   "that the cover lacks are added. B-spline primitives (surfaces and edge curves) are judged\n"
-                  "the same way by control net.\n"
+                  "the same way by control net. Values are compared within 1e-5 of the model size (reals\n"
+                  "rounded by a re-export); a suspect moved or rescaled as a whole is registered onto the\n"
+                  "cover first, and the similarity is reported (\"similarity\" in --json, else null).\n"
                   "Verdicts: 0 marked copy with the original geometry (every face identical or\n"
                   "reparameterized only); 4 no valid mark under this key; 5 a valid mark but geometry that\n"
                   "differs from the original (a face or primitive modified, missing or added).\n") +
@@ -115,10 +132,12 @@ void add_verify(CLI::App& app, Runner& run) {
                                               {"modified", geometry->modified},
                                               {"missing", geometry->missing},
                                               {"added", geometry->added}}},
-                              {"faces", faces_json(*geometry)}};
+                              {"faces", faces_json(*geometry)},
+                              {"similarity", registration_json(*geometry)}};
         if (!marked) doc["reason"] = found->why_not.message;
         print_json(doc);
       } else {
+        print_registration(*geometry);
         print_faces(*geometry);
         std::cout << "B-spline primitives: " << geometry->identical << " identical, " << geometry->reparameterized
                   << " reparameterized only, " << geometry->modified << " modified, " << geometry->missing

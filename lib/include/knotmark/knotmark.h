@@ -159,6 +159,15 @@ struct FaceCounts {
   bool same() const noexcept { return modified == 0 && missing == 0 && added == 0; }
 };
 
+/// The similarity that registered a suspect moved or rescaled as a whole onto its cover:
+/// x_suspect = scale · R · x_cover + translation, R the rotation by `angle_deg` about `axis`.
+struct Registration {
+  double scale = 1.0;
+  double angle_deg = 0.0;
+  std::array<double, 3> axis{0, 0, 1};  ///< unit
+  std::array<double, 3> translation{};
+};
+
 /// How a suspect's geometry compares with the cover's: the mark may only reparameterize.
 struct GeometryComparison {
   // B-spline primitives (surfaces and edge curves) by control net:
@@ -171,6 +180,9 @@ struct GeometryComparison {
   bool faces_compared = false;
   FaceCounts faces;
   std::vector<FaceComparison> face_list;  ///< every cover face in record order, then the added ones
+  /// Set when the suspect was moved or rescaled as a whole: its faces were compared after this
+  /// registration was undone (found by the net matching of extraction).
+  std::optional<Registration> registration;
   bool same_geometry() const noexcept {
     return modified == 0 && missing == 0 && added == 0 && (!faces_compared || faces.same());
   }

@@ -66,6 +66,10 @@ struct FacePrint {
   /// placement; B-spline: normalised knots and weights): equal prints with other parameters are a
   /// reparameterization.
   std::uint64_t parameters = 0;
+  /// B-spline and Bezier surfaces without slots (record format 3; empty before): the data hashed
+  /// into `parameters` (normalised knots with multiplicities, weights relative to the largest, in
+  /// quanta of 1e-9), so that a rounded re-export compares within a tolerance instead of exactly.
+  std::vector<std::int64_t> parameter_values;
   /// The boundary: non-degenerate edges, vertices, then the quantized centroid (x, y, z) and RMS
   /// spread of the vertex points (mark, re-read and re-order leave vertices where they are).
   std::uint32_t edges = 0, vertices = 0;
@@ -78,13 +82,25 @@ struct FacePrint {
   std::optional<std::uint32_t> primitive;
 };
 
+/// A B-spline net of the cover that carries no slot. Record formats 1 and 2 kept only its
+/// fingerprint; format 3 adds what the tolerant and registered matching of nets needs (as in
+/// PrimitiveRecord), so that a rounded or moved suspect still finds it.
+struct NetRecord {
+  Fingerprint fingerprint{};
+  PrimitiveKind kind = PrimitiveKind::surface;
+  /// Degree and pole count along u, then v (a curve: v = 0, 0); repeated rows left out.
+  std::array<std::uint32_t, 4> structure{};
+  std::vector<std::array<double, 3>> sample_poles;  ///< empty: a record from before format 3
+  std::array<double, 3> anchor{};
+};
+
 struct CoverRecord {
   std::vector<PrimitiveRecord> primitives;  ///< the markable primitives, in slot order of first use
   std::vector<SlotRecord> slots;            ///< in embedding order (docs/brep.md)
   double model_size = 0;                    ///< bounding-box diagonal; sets the fingerprint quantum
   /// Fingerprints of the cover's other B-spline nets (no slot), so that a verifier can tell a
   /// missing or added primitive among them too.
-  std::vector<Fingerprint> unmarked_nets;
+  std::vector<NetRecord> unmarked_nets;
   /// One print per face TShape, in exploration order; empty optional for records written before
   /// face prints existed (record format 1): then verify gives no per-face verdicts.
   std::optional<std::vector<FacePrint>> faces;

@@ -17,6 +17,8 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Vertex.hxx>
+#include <gp_Pnt.hxx>
+#include <gp_Trsf.hxx>
 
 #include <sodium.h>
 
@@ -57,11 +59,34 @@ namespace {
 /// Lengths are quantized to this fraction of the model size, the control-net fingerprint's
 /// quantum (docs/brep.md); unit directions and angles (radians) to the same fraction of 1.
 constexpr double face_quantum_rel = 1e-9;
-/// Prints within this many quanta (1e-7 of the model size) are the same face: a 12-digit re-export moves values by ~1e-12 relative, and a value within
-/// that noise of a rounding boundary quantizes to a neighbour.
-constexpr std::int64_t face_tolerance_quanta = 100;
+/// Prints within this fraction of the model size (lengths) or of 1 (directions, angles, normalised
+/// knots, relative weights) are the same face: the tolerance that extraction's net matching accepts
+/// (match.cpp's match_tolerance_rel), so that every re-export whose mark still reads (reals
+/// rounded to 8 or 6 significant digits move a value by up to 5e-9 or 5e-7 of itself; a suspect
+/// registered onto its cover carries the fit's error too) judges its faces the same.
+constexpr double face_tolerance_rel = 1e-5;
+constexpr auto face_tolerance_quanta = std::int64_t(face_tolerance_rel / face_quantum_rel);
 
 using Ints = std::vector<std::int64_t>;
+
+/// `t` as an OCCT transformation: rotation first, then scale about the origin, then the shift.
+gp_Trsf trsf_of(const Similarity& t) {
+  const auto& r = t.rotation;
+  gp_Trsf rotation, scale, shift;
+  rotation.SetValues(r[0][0], r[0][1], r[0][2], 0, r[1][0], r[1][1], r[1][2], 0, r[2][0], r[2][1], r[2][2], 0);
+  scale.SetScale(gp_Pnt(0, 0, 0), t.scale);
+  shift.SetTranslation(gp_Vec(t.shift[0], t.shift[1], t.shift[2]));
+  return shift * scale * rotation;
+}
+
+/// FacePrint::parameter_values: the count of entries compared exactly (multiplicities, counts),
+/// those entries, then the quantized reals compared within the tolerance.
+Ints parameter_values(const Ints& exact, const Ints& reals) {
+  Ints out{std::int64_t(exact.size())};
+  out.insert(out.end(), exact.begin(), exact.end());
+  out.insert(out.end(), reals.begin(), reals.end());
+  return out;
+}
 
 struct Quantizer {
   double length_quantum = face_quantum_rel;
@@ -128,7 +153,9 @@ Ints normalised_knots(const KnotVector& k) {
   return std::min(forward, backward);
 }
 
-void describe_bspline(const Geom_BSplineSurface& s, const Quantizer& q, double model_size, FacePrint& out) {
+/// `s` as stored (its net's fingerprint), `moved` the same surface in the frame being printed.
+void describe_bspline(const Geom_BSplineSurface& s, const Geom_BSplineSurface& moved, const Quantizer& q,
+                      double model_size, FacePrint& out) {
   out.kind = SurfaceKind::bspline;
   out.net = print_surface(s, model_size).fingerprint;
   const RepeatedRows rep = repeated_rows(s);
@@ -139,7 +166,7 @@ void describe_bspline(const Geom_BSplineSurface& s, const Quantizer& q, double m
   out.surface = {a.first, a.second, b.first, b.second};
   std::vector<gp_XYZ> poles;
   for (int i = 1; i <= nu; ++i)
-    for (int j = 1; j <= nv; ++j) poles.push_back(s.Pole(i, j).XYZ());
+    for (int j = 1; j <= nv; ++j) poles.push_back(moved.Pole(i, j).XYZ());
   push_moments(out.surface, std::move(poles), q);
   // The parameterization: both directions' normalised knots (in sorted order: a u/v swap is no
   // change of the point set either) and the sorted weights relative to the largest.
@@ -156,6 +183,19 @@ void describe_bspline(const Geom_BSplineSurface& s, const Quantizer& q, double m
   params.push_back(-1);
   params.insert(params.end(), weights.begin(), weights.end());
   out.parameters = hash64(params);
+  // The same data for a tolerant comparison: multiplicities exact, knot values and (only when
+  // they differ: a non-rational net has all 1) weights within the tolerance.
+  Ints exact, reals;
+  for (const Ints* k : {&ku, &kv}) {
+    for (std::size_t i = 0; i + 1 < k->size(); i += 2) {
+      reals.push_back((*k)[i]);
+      exact.push_back((*k)[i + 1]);
+    }
+    exact.push_back(-1);
+  }
+  exact.push_back(std::int64_t(weights.size()));
+  if (!weights.empty() && weights.front() != weights.back()) reals.insert(reals.end(), weights.begin(), weights.end());
+  out.parameter_values = parameter_values(exact, reals);
 }
 
 void describe_bezier(const Geom_BezierSurface& s, const Quantizer& q, FacePrint& out) {
@@ -173,17 +213,25 @@ void describe_bezier(const Geom_BezierSurface& s, const Quantizer& q, FacePrint&
   push_moments(out.surface, std::move(poles), q);
   std::sort(weights.begin(), weights.end());
   out.parameters = hash64(weights);
+  out.parameter_values = parameter_values({std::int64_t(weights.size())}, weights);
 }
 
 /// Surfaces without canonical data here (revolution, extrusion, offset, other): points of the
 /// surface over the face's parameter box. The mark never touches these surfaces.
-void describe_sampled(const Handle(Geom_Surface)& s, const TopoDS_Face& face, const Quantizer& q, FacePrint& out) {
+/// `s` is in the printed frame, moved by `motion` from the face's own surface (whose parameter
+/// box the face's pcurves give).
+void describe_sampled(const Handle(Geom_Surface)& s, const TopoDS_Face& face, const std::optional<gp_Trsf>& motion,
+                      const Quantizer& q, FacePrint& out) {
   double u0 = 0, u1 = 1, v0 = 0, v1 = 1;
   BRepTools::UVBounds(face, u0, u1, v0, v1);
   const double huge = 1e100;  // an unbounded face (no wire): sample a unit box instead
   if (!(std::abs(u0) < huge && std::abs(u1) < huge && std::abs(v0) < huge && std::abs(v1) < huge)) {
     u0 = v0 = 0;
     u1 = v1 = 1;
+  }
+  if (motion) {  // a scale may rescale parameters (an extrusion's length along its direction)
+    s->TransformParameters(u0, v0, *motion);
+    s->TransformParameters(u1, v1, *motion);
   }
   std::vector<gp_XYZ> points;
   Ints ordered;
@@ -197,16 +245,21 @@ void describe_sampled(const Handle(Geom_Surface)& s, const TopoDS_Face& face, co
   out.parameters = hash64(ordered);
 }
 
-void describe_surface(const TopoDS_Face& face, const Quantizer& q, double model_size, FacePrint& out) {
+void describe_surface(const TopoDS_Face& face, const Quantizer& q, double model_size,
+                      const std::optional<gp_Trsf>& motion, FacePrint& out) {
   TopLoc_Location loc;
   const Handle(Geom_Surface) stored = BRep_Tool::Surface(face, loc);
   if (stored.IsNull()) return;  // kind other, no surface data
   const Handle(Geom_Surface) raw = unwrap(stored);
+  auto moved = [&](const Handle(Geom_Surface)& g) {
+    return motion ? Handle(Geom_Surface)::DownCast(g->Transformed(*motion)) : g;
+  };
   // B-spline nets are taken untransformed, as their fingerprints are (all_nets); the rest in the
   // face's frame.
-  if (auto b = Handle(Geom_BSplineSurface)::DownCast(raw)) return describe_bspline(*b, q, model_size, out);
+  if (auto b = Handle(Geom_BSplineSurface)::DownCast(raw))
+    return describe_bspline(*b, *Handle(Geom_BSplineSurface)::DownCast(moved(b)), q, model_size, out);
   const Handle(Geom_Surface) s =
-      loc.IsIdentity() ? raw : Handle(Geom_Surface)::DownCast(raw->Transformed(loc.Transformation()));
+      moved(loc.IsIdentity() ? raw : Handle(Geom_Surface)::DownCast(raw->Transformed(loc.Transformation())));
   Ints params;
   if (auto p = Handle(Geom_Plane)::DownCast(s)) {
     out.kind = SurfaceKind::plane;
@@ -255,19 +308,24 @@ void describe_surface(const TopoDS_Face& face, const Quantizer& q, double model_
                : s->IsKind(STANDARD_TYPE(Geom_SurfaceOfLinearExtrusion)) ? SurfaceKind::extrusion
                : s->IsKind(STANDARD_TYPE(Geom_OffsetSurface))            ? SurfaceKind::offset
                                                                          : SurfaceKind::other;
-    return describe_sampled(s, face, q, out);
+    return describe_sampled(s, face, motion, q, out);
   }
   out.parameters = hash64(params);
 }
 
-void describe_boundary(const TopoDS_Face& face, const Quantizer& q, FacePrint& out) {
+void describe_boundary(const TopoDS_Face& face, const Quantizer& q, const std::optional<gp_Trsf>& motion,
+                       FacePrint& out) {
   TopTools_IndexedMapOfShape edges, vertices;
   TopExp::MapShapes(face, TopAbs_EDGE, edges);
   TopExp::MapShapes(face, TopAbs_VERTEX, vertices);
   // Degenerate edges (at a pole) are left out: shape healing on re-read may add them.
   for (int i = 1; i <= edges.Extent(); ++i) out.edges += !BRep_Tool::Degenerated(TopoDS::Edge(edges(i)));
   std::vector<gp_XYZ> points;
-  for (int i = 1; i <= vertices.Extent(); ++i) points.push_back(BRep_Tool::Pnt(TopoDS::Vertex(vertices(i))).XYZ());
+  for (int i = 1; i <= vertices.Extent(); ++i) {
+    gp_Pnt p = BRep_Tool::Pnt(TopoDS::Vertex(vertices(i)));
+    if (motion) p.Transform(*motion);
+    points.push_back(p.XYZ());
+  }
   out.vertices = std::uint32_t(points.size());
   Ints moments;
   push_moments(moments, std::move(points), q);
@@ -344,8 +402,10 @@ Ints exact_key(const FacePrint& p) {
 
 }  // namespace
 
-std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size) {
+std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size,
+                                     const std::optional<Similarity>& to_cover) {
   const Quantizer q{(model_size > 0 ? model_size : 1.0) * face_quantum_rel};
+  const std::optional<gp_Trsf> motion = to_cover ? std::optional<gp_Trsf>(trsf_of(*to_cover)) : std::nullopt;
   TopTools_IndexedMapOfShape located;
   TopExp::MapShapes(shape, TopAbs_FACE, located);
   std::vector<PrintedFace> out;
@@ -358,11 +418,22 @@ std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_siz
       continue;
     }
     PrintedFace f{face, {}};
-    describe_surface(face, q, model_size, f.print);
-    describe_boundary(face, q, f.print);
+    describe_surface(face, q, model_size, motion, f.print);
+    describe_boundary(face, q, motion, f.print);
     out.push_back(std::move(f));
   }
   return out;
+}
+
+bool same_parameters(const FacePrint& cover, const FacePrint& suspect) {
+  if (cover.parameters == suspect.parameters) return true;
+  const Ints& a = cover.parameter_values;
+  const Ints& b = suspect.parameter_values;
+  if (a.empty() || a.size() != b.size() || a[0] != b[0]) return false;
+  const std::size_t exact = 1 + std::size_t(a[0]);
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (k < exact ? a[k] != b[k] : !within(a[k], b[k])) return false;
+  return true;
 }
 
 std::vector<FacePair> match_faces(std::span<const FacePrint> cover, std::span<const FacePrint> suspect) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "brep/similarity.h"
 #include "knotmark/record.h"
 
 namespace knotmark::brep {
@@ -21,8 +22,15 @@ struct PrintedFace {
 };
 
 /// One print per face TShape of `shape`, in exploration order (TopExp::MapShapes), at the
-/// quantum of `model_size`. Throws Standard_Failure (callers are guarded).
-std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size);
+/// quantum of `model_size`. With `to_cover`, the geometry is printed as moved by it (a suspect
+/// registered onto its cover); the B-spline net fingerprint stays the unmoved net's.
+/// Throws Standard_Failure (callers are guarded).
+std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size,
+                                     const std::optional<Similarity>& to_cover = std::nullopt);
+
+/// The parameterizations of two prints of the same surface agree: equal parameter hashes, or
+/// (both with parameter values) equal counts and values within the face tolerance.
+bool same_parameters(const FacePrint& cover, const FacePrint& suspect);
 
 /// A cover face and the suspect face found for it.
 struct FacePair {

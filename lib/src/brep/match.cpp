@@ -271,8 +271,9 @@ std::vector<Similarity> register_suspect(const CoverRecord& record, const Suspec
 }  // namespace
 
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice,
-                                        std::size_t* choices) {
+                                        std::size_t* choices, std::optional<Similarity>* registration) {
   if (choices != nullptr) *choices = 1;
+  if (registration != nullptr) registration->reset();
   const std::size_t n = nets.surfaces.size() + nets.curves.size();
   std::vector<NetPrint> prints(n);
   std::multimap<Fingerprint, std::size_t> by_print;
@@ -324,6 +325,7 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
     // The first round's equally good registrations are the caller's to choose (see model.h).
     const std::size_t pick = round == 0 ? std::min(choice, best.size() - 1) : 0;
     if (round == 0 && choices != nullptr) *choices = best.size();
+    if (round == 0 && registration != nullptr) *registration = best[pick];
     tolerant_pass(record, suspect, best[pick].inverse(), tol, used, out);
   }
   return out;

@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "brep/similarity.h"
 #include "knotmark/brep.h"
 
 namespace knotmark::brep {
@@ -120,9 +121,12 @@ std::array<double, 3> anchor_of(const std::vector<TopoDS_Shape>& shapes);
 StegoNets all_nets(const TopoDS_Shape& shape);
 /// A suspect moved or rescaled as a whole is registered first; a symmetric part gives several
 /// equally good registrations (`*choices` of them, 1 if none was needed), and `choice` selects
-/// one, best guess first: only the mark's MAC can tell which is right.
+/// one, best guess first: only the mark's MAC can tell which is right. `registration`, when
+/// given, receives the chosen first-round registration (cover frame → suspect frame), or nullopt
+/// when the nets paired without one.
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice = 0,
-                                        std::size_t* choices = nullptr);
+                                        std::size_t* choices = nullptr,
+                                        std::optional<Similarity>* registration = nullptr);
 
 }  // namespace knotmark::brep
 

@@ -13,8 +13,10 @@ using nlohmann::json;
 
 // Bumped when the layout changes; readers refuse versions they do not know. Format 2 adds the
 // face prints ("faces"); a format 1 record still loads, without them (verify then has no
-// per-face verdicts).
-constexpr int record_format = 2;
+// per-face verdicts). Format 3 adds, per unmarked net, its structure, sample poles and anchor
+// ("nets", aligned with "unmarked"), and per face the values behind its parameter hash; format
+// 1 and 2 records still load without them (verify then compares those nets exactly).
+constexpr int record_format = 3;
 constexpr int oldest_readable_format = 1;
 
 json to_json(const KnotVector& k) { return {{"p", k.degree}, {"k", k.knots}, {"m", k.mults}}; }
@@ -25,13 +27,33 @@ KnotVector knots_from(const json& j) {
 
 // A face print as one positional array (registries hold many covers; keys would double its size):
 // [kind, surface, net (bytes, B-spline only, else null), parameters, edges, vertices,
-//  vertex moments, instances, entity, primitive (or null)].
+//  vertex moments, instances, entity, primitive (or null)], then (format 3, only when there are
+// any) the parameter values.
 json to_json(const FacePrint& f) {
   const bool has_net = f.kind == SurfaceKind::bspline;
-  return json::array({static_cast<int>(f.kind), f.surface,
-                      has_net ? json::binary(std::vector<std::uint8_t>(f.net.begin(), f.net.end())) : json(nullptr),
-                      f.parameters, f.edges, f.vertices, f.vertex_moments, f.instances, f.entity,
-                      f.primitive ? json(*f.primitive) : json(nullptr)});
+  json out = json::array({static_cast<int>(f.kind), f.surface,
+                          has_net ? json::binary(std::vector<std::uint8_t>(f.net.begin(), f.net.end())) : json(nullptr),
+                          f.parameters, f.edges, f.vertices, f.vertex_moments, f.instances, f.entity,
+                          f.primitive ? json(*f.primitive) : json(nullptr)});
+  if (!f.parameter_values.empty()) out.push_back(f.parameter_values);
+  return out;
+}
+
+// An unmarked net's matching data as [kind, structure, sample poles, anchor].
+json to_json(const NetRecord& n) {
+  json poles = json::array();
+  for (const auto& pole : n.sample_poles) poles.push_back({pole[0], pole[1], pole[2]});
+  return json::array({static_cast<int>(n.kind), n.structure, poles, {n.anchor[0], n.anchor[1], n.anchor[2]}});
+}
+
+void read_net_details(const json& j, NetRecord& n) {
+  const int kind = j.at(0).get<int>();
+  if (kind != static_cast<int>(PrimitiveKind::surface) && kind != static_cast<int>(PrimitiveKind::curve))
+    throw std::out_of_range("unknown net kind");
+  n.kind = static_cast<PrimitiveKind>(kind);
+  n.structure = j.at(1).get<std::array<std::uint32_t, 4>>();
+  for (const json& pole : j.at(2)) n.sample_poles.push_back(pole.get<std::array<double, 3>>());
+  n.anchor = j.at(3).get<std::array<double, 3>>();
 }
 
 FacePrint face_from(const json& j) {
@@ -52,6 +74,7 @@ FacePrint face_from(const json& j) {
   f.instances = j.at(7).get<std::uint32_t>();
   f.entity = j.at(8).get<std::uint64_t>();
   if (!j.at(9).is_null()) f.primitive = j.at(9).get<std::uint32_t>();
+  if (j.size() > 10) f.parameter_values = j.at(10).get<std::vector<std::int64_t>>();
   return f;
 }
 
@@ -80,10 +103,13 @@ std::vector<std::uint8_t> serialize(const CoverRecord& record) {
   }
   json slots = json::array();
   for (const SlotRecord& s : record.slots) slots.push_back({static_cast<int>(s.kind), s.primitive});
-  json unmarked = json::array();
-  for (const Fingerprint& f : record.unmarked_nets) unmarked.push_back(json::binary(std::vector<std::uint8_t>(f.begin(), f.end())));
-  json doc = {{"format", record_format}, {"size", record.model_size},
-              {"primitives", primitives}, {"slots", slots}, {"unmarked", unmarked}};
+  json unmarked = json::array(), nets = json::array();
+  for (const NetRecord& n : record.unmarked_nets) {
+    unmarked.push_back(json::binary(std::vector<std::uint8_t>(n.fingerprint.begin(), n.fingerprint.end())));
+    nets.push_back(to_json(n));
+  }
+  json doc = {{"format", record_format}, {"size", record.model_size}, {"primitives", primitives},
+              {"slots", slots},          {"unmarked", unmarked},     {"nets", nets}};
   if (record.faces) {
     json faces = json::array();
     for (const FacePrint& f : *record.faces) faces.push_back(to_json(f));
@@ -120,9 +146,14 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
     for (const json& u : doc.at("unmarked")) {
       const auto& f = u.get_binary();
       if (f.size() != Fingerprint{}.size()) return fail(Errc::parse_error, "cover record: bad fingerprint");
-      Fingerprint print{};
-      std::copy(f.begin(), f.end(), print.begin());
-      record.unmarked_nets.push_back(print);
+      NetRecord net;
+      std::copy(f.begin(), f.end(), net.fingerprint.begin());
+      record.unmarked_nets.push_back(net);
+    }
+    if (format >= 3 && doc.contains("nets")) {
+      const json& nets = doc.at("nets");
+      if (nets.size() != record.unmarked_nets.size()) return fail(Errc::parse_error, "cover record: nets and unmarked differ in length");
+      for (std::size_t i = 0; i < nets.size(); ++i) read_net_details(nets.at(i), record.unmarked_nets[i]);
     }
     for (const json& s : doc.at("slots")) {
       const auto primitive = s.at(1).get<std::size_t>();

@@ -7,11 +7,15 @@
 #include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
+#include <gp_Mat.hxx>
+#include <gp_Quaternion.hxx>
 
 #include <sodium.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <unistd.h>
@@ -136,18 +140,32 @@ void keep_spliceable(Loaded& l) {
   m = std::move(kept);
 }
 
-// The fingerprints of every B-spline net that carries no slot, for verify.
+// Every B-spline net that carries no slot (and is no copy of a slotted net), with what verify
+// needs to find it again in a rounded or moved suspect: structure, sample poles, anchor.
 void note_unmarked_nets(Loaded& l) {
   CoverRecord& record = l.model.survey.record;
   std::set<Fingerprint> marked;
   for (const PrimitiveRecord& p : record.primitives) marked.insert(p.fingerprint);
   const brep::StegoNets nets = brep::all_nets(l.read.shape);
-  auto note = [&](const Fingerprint& f) {
-    if (!marked.count(f)) record.unmarked_nets.push_back(f);
+  auto note = [&](const brep::NetPrint& print, PrimitiveKind kind, std::array<std::uint32_t, 4> structure,
+                  const std::array<double, 3>& anchor) {
+    if (!marked.count(print.fingerprint)) record.unmarked_nets.push_back({print.fingerprint, kind, structure, print.samples, anchor});
   };
-  for (const auto& n : nets.surfaces) note(brep::print_surface(*n, record.model_size).fingerprint);
-  for (const auto& n : nets.curves) note(brep::print_curve(*n, record.model_size).fingerprint);
-  std::sort(record.unmarked_nets.begin(), record.unmarked_nets.end());
+  for (std::size_t i = 0; i < nets.surfaces.size(); ++i) {
+    const Geom_BSplineSurface& s = *nets.surfaces[i];
+    const brep::RepeatedRows rep = brep::repeated_rows(s);
+    note(brep::print_surface(s, record.model_size), PrimitiveKind::surface,
+         {std::uint32_t(s.UDegree()), std::uint32_t(s.NbUPoles() - int(rep.u)), std::uint32_t(s.VDegree()),
+          std::uint32_t(s.NbVPoles() - int(rep.v))},
+         nets.anchors[i]);
+  }
+  for (std::size_t i = 0; i < nets.curves.size(); ++i) {
+    const Geom_BSplineCurve& c = *nets.curves[i];
+    note(brep::print_curve(c, record.model_size), PrimitiveKind::curve,
+         {std::uint32_t(c.Degree()), std::uint32_t(c.NbPoles()), 0, 0}, nets.anchors[nets.surfaces.size() + i]);
+  }
+  std::sort(record.unmarked_nets.begin(), record.unmarked_nets.end(),
+            [](const NetRecord& a, const NetRecord& b) { return a.fingerprint < b.fingerprint; });
 }
 
 // One print per face TShape, with its surface's STEP #id and the primitive that carries its slots.
@@ -159,7 +177,10 @@ void note_face_prints(Loaded& l) {
   std::vector<FacePrint> faces;
   for (brep::PrintedFace& f : brep::print_faces(l.read.shape, record.model_size)) {
     if (const int* id = l.read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
-    if (auto it = primitive_of.find(f.face.TShape().get()); it != primitive_of.end()) f.print.primitive = it->second;
+    if (auto it = primitive_of.find(f.face.TShape().get()); it != primitive_of.end()) {
+      f.print.primitive = it->second;
+      f.print.parameter_values.clear();  // its slots judge its parameters (judge_same_face)
+    }
     faces.push_back(std::move(f.print));
   }
   record.faces = std::move(faces);
@@ -624,7 +645,7 @@ void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std
         out.why = "its control net is not in the suspect";
         break;
     }
-  } else if (cover.parameters == suspect.parameters) {
+  } else if (brep::same_parameters(cover, suspect)) {
     out.verdict = FaceVerdict::identical;
   } else if (cover.kind == SurfaceKind::bspline || cover.kind == SurfaceKind::bezier) {
     // No slot, so no recorded knots to fit a map to; the mark never touches such a surface.
@@ -640,12 +661,13 @@ void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std
   }
 }
 
+// `to_cover`: the registration of a moved suspect, undone before printing its faces.
 void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector<PrimitiveVerdict>& primitives,
-                   GeometryComparison& out) {
+                   const std::optional<brep::Similarity>& to_cover, GeometryComparison& out) {
   const std::vector<FacePrint>& cover_faces = *cover.record.faces;
   const step::ReadModel& read = SuspectAccess::read(suspect);
   std::vector<FacePrint> suspect_faces;
-  for (brep::PrintedFace& f : brep::print_faces(read.shape, cover.record.model_size)) {
+  for (brep::PrintedFace& f : brep::print_faces(read.shape, cover.record.model_size, to_cover)) {
     if (const int* id = read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
     suspect_faces.push_back(std::move(f.print));
   }
@@ -683,6 +705,85 @@ void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector
   }
 }
 
+/// How far a registration may move the cover's anchors and still be no motion: the net matching's
+/// tolerance (match.cpp's match_tolerance_rel).
+constexpr double no_motion_rel = 1e-5;
+
+bool moves_the_model(const CoverRecord& record, const brep::Similarity& t) {
+  const double size = record.model_size > 0 ? record.model_size : 1.0;
+  for (const PrimitiveRecord& p : record.primitives) {
+    const brep::Point3 moved = t.apply(p.anchor);
+    if (std::hypot(moved[0] - p.anchor[0], moved[1] - p.anchor[1], moved[2] - p.anchor[2]) > no_motion_rel * size)
+      return true;
+  }
+  return false;
+}
+
+Registration registration_of(const brep::Similarity& t) {
+  const auto& r = t.rotation;
+  gp_Mat m(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2]);
+  gp_Vec axis;
+  double angle = 0;
+  gp_Quaternion(m).GetVectorAndAngle(axis, angle);
+  Registration out;
+  out.scale = t.scale;
+  out.angle_deg = angle * 180.0 / std::numbers::pi;
+  if (axis.Magnitude() > 0) out.axis = {axis.X() / axis.Magnitude(), axis.Y() / axis.Magnitude(), axis.Z() / axis.Magnitude()};
+  out.translation = t.shift;
+  return out;
+}
+
+// The suspect's B-spline nets, printed at the cover's scale, against every net the cover had
+// (those with slots and those without): one of the cover's unmarked nets that the suspect lacks
+// is missing, a suspect net in neither is added. A net that the matcher paired with a slotted
+// primitive (also through its tolerant and registered passes) is never added. With a record of
+// format 3, the unmarked nets go through the same matcher as the slotted ones (rounded and moved
+// suspects pair them too); older records hold only their fingerprints, compared exactly.
+void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, GeometryComparison& out,
+                           std::optional<brep::Similarity>& registration) {
+  const bool detailed = std::all_of(record.unmarked_nets.begin(), record.unmarked_nets.end(),
+                                    [](const NetRecord& n) { return !n.sample_poles.empty(); });
+  CoverRecord all = record;
+  if (detailed)
+    for (const NetRecord& n : record.unmarked_nets) {
+      PrimitiveRecord p;
+      p.fingerprint = n.fingerprint;
+      p.kind = n.kind;
+      // Only degree and pole count matter to the matcher: {0, 1} with end multiplicities that sum to them.
+      auto direction = [](std::uint32_t degree, std::uint32_t poles) {
+        return KnotVector{int(degree), {0.0, 1.0}, {int(degree) + 1, int(poles)}};
+      };
+      p.u = direction(n.structure[0], n.structure[1]);
+      if (n.kind == PrimitiveKind::surface) p.v = direction(n.structure[2], n.structure[3]);
+      p.sample_poles = n.sample_poles;
+      p.anchor = n.anchor;
+      all.primitives.push_back(std::move(p));
+    }
+  const std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, 0, nullptr, &registration);
+  std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
+  for (const auto& m : matches)
+    if (m) paired[m->stego_index] = true;
+  std::multiset<Fingerprint> suspect_nets;
+  const double size = record.model_size;
+  for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
+    if (!paired[i]) suspect_nets.insert(brep::print_surface(*nets.surfaces[i], size).fingerprint);
+  for (std::size_t i = 0; i < nets.curves.size(); ++i)
+    if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
+  // A further copy of a slotted net is no news: the record keeps a slotted net's fingerprint
+  // once, and leaves its duplicates out of unmarked_nets.
+  std::multiset<Fingerprint> cover_nets;
+  for (const PrimitiveRecord& p : record.primitives) cover_nets.insert(p.fingerprint);
+  if (detailed) {
+    for (std::size_t k = record.primitives.size(); k < matches.size(); ++k) out.missing += !matches[k];
+  } else {
+    for (const NetRecord& n : record.unmarked_nets) {
+      out.missing += !suspect_nets.count(n.fingerprint);
+      cover_nets.insert(n.fingerprint);
+    }
+  }
+  for (const Fingerprint& f : suspect_nets) out.added += !cover_nets.count(f);
+}
+
 }  // namespace
 
 Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover, const MarkOptions& options) {
@@ -706,33 +807,21 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     out.modified += v == Verdict::modified;
     out.missing += v == Verdict::missing;
   }
-  // Every B-spline net of the suspect, printed at the cover's scale, against every net the cover
-  // had (those with slots and those without): a net in neither is added, one of the cover's
-  // unmarked nets that the suspect lacks is missing. A net that the matcher paired with a slotted
-  // primitive (also through its tolerant fallback, so after rounding) is never added.
-  std::multiset<Fingerprint> suspect_nets;
+  std::optional<brep::Similarity> registration;
   auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
     const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
-    std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
-    for (const auto& m : brep::match(cover.record, nets))
-      if (m) paired[m->stego_index] = true;
-    const double size = cover.record.model_size;
-    for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
-      if (!paired[i]) suspect_nets.insert(brep::print_surface(*nets.surfaces[i], size).fingerprint);
-    for (std::size_t i = 0; i < nets.curves.size(); ++i)
-      if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
+    compare_unmarked_nets(cover.record, nets, out, registration);
     return {};
   });
   if (!nets_ok) return Unexpected(nets_ok.error());
-  std::multiset<Fingerprint> cover_nets(cover.record.unmarked_nets.begin(), cover.record.unmarked_nets.end());
-  for (const Fingerprint& f : cover.record.unmarked_nets) out.missing += !suspect_nets.count(f);
-  // A further copy of a slotted net is no news either: the record keeps a slotted net's
-  // fingerprint once, and leaves its duplicates out of unmarked_nets.
-  for (const PrimitiveRecord& p : cover.record.primitives) cover_nets.insert(p.fingerprint);
-  for (const Fingerprint& f : suspect_nets) out.added += !cover_nets.count(f);
+  // A registration that moves no anchor beyond the face tolerance is no motion (a damaged suspect
+  // can need one to pair its nets): faces are then compared as they are.
+  if (registration && moves_the_model(cover.record, *registration)) out.registration = registration_of(*registration);
+  else registration.reset();
   if (!cover.record.faces) return out;  // a record from before face prints: primitives only
   auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
-    compare_faces(suspect, cover, verdict, out);
+    compare_faces(suspect, cover, verdict,
+                  registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt, out);
     return {};
   });
   if (!faces) return Unexpected(faces.error());

@@ -1,0 +1,233 @@
+// knotmark verify on attacked copies (issue 7): every real rounded to 10 or 8 significant digits,
+// and the whole model moved and rescaled mm -> inch (the robustness suite's attacks), keep every
+// face (exit 0); one pole moved by 1 % of the model size is still a modified face (exit 5) in
+// both; a format-2 record (before the unmarked nets' matching data) still verifies.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <regex>
+
+#include "attacks.h"
+#include "knotmark/knotmark.h"
+#include "knotmark/registry.h"
+#include "run.h"
+#include "step/face_edits.h"
+
+namespace knotmark::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+/// The robustness suite's attack `id` on `marked` (original: the cover it was marked from).
+void attack(const std::string& id, const fs::path& marked, const fs::path& original, const fs::path& out) {
+  const robust::Attack* a = robust::find_attack(id);
+  ASSERT_NE(a, nullptr) << id;
+  auto done = a->apply({marked, original, 1}, out);
+  ASSERT_TRUE(done) << id << ": " << done.error().message;
+}
+
+/// One control point of the B-spline surface #surface (the middle one of its list) moved by
+/// `distance` along x, through a new CARTESIAN_POINT so that no other user of the old one moves.
+std::string move_one_pole(std::string text, std::uint64_t surface, double distance) {
+  const test::Span s = test::instance(text, surface);
+  const std::vector<std::uint64_t> refs = test::references(text, s);
+  std::vector<std::uint64_t> poles;
+  for (std::uint64_t r : refs) {
+    const test::Span p = test::instance(text, r);
+    if (text.substr(p.begin, p.end - p.begin).find("CARTESIAN_POINT") != std::string::npos) poles.push_back(r);
+  }
+  if (poles.empty()) throw std::runtime_error("#" + std::to_string(surface) + " has no control points");
+  const std::uint64_t point = poles[poles.size() / 2];
+  const test::Span pt = test::instance(text, point);
+  const std::string body = text.substr(pt.begin, pt.end - pt.begin);
+  std::smatch m;
+  const std::regex xyz(R"(\(\s*([-+0-9.EeDd]+)\s*,\s*([-+0-9.EeDd]+)\s*,\s*([-+0-9.EeDd]+)\s*\))");
+  if (!std::regex_search(body, m, xyz)) throw std::runtime_error("cannot read " + body);
+  const std::uint64_t fresh = test::max_id(text) + 1;
+  char line[256];
+  std::snprintf(line, sizeof line, "#%llu = CARTESIAN_POINT('',(%.17E,%.17E,%.17E));",
+                static_cast<unsigned long long>(fresh), std::stod(m[1]) + distance, std::stod(m[2]), std::stod(m[3]));
+  test::replace_reference(text, test::instance(text, surface), point, fresh);
+  test::append_instance(text, line);
+  return text;
+}
+
+/// The verify report of `suspect` against `cover_file` (or the registry `db`), expecting `code`.
+json verify(const fs::path& suspect, const std::string& source_flag, const fs::path& source, const std::string& key,
+            int code) {
+  const Ran r = knotmark({"verify", suspect.string(), source_flag, source.string(), "--key", key, "--json"});
+  EXPECT_EQ(r.code, code) << r.out << r.err;
+  try {
+    return json::parse(r.out);
+  } catch (const json::exception&) {
+    ADD_FAILURE() << "no JSON: " << r.out << r.err;
+    return json::object();
+  }
+}
+
+/// Every face and every primitive kept: identical or reparameterized only.
+void expect_everything_kept(const json& j, std::size_t faces) {
+  EXPECT_EQ(j["verdict"], "marked_identical") << j.dump();
+  const json& f = j["faces"];
+  ASSERT_TRUE(f["available"].get<bool>()) << j.dump();
+  EXPECT_EQ(f["identical"].get<std::size_t>() + f["reparameterized"].get<std::size_t>(), faces) << f.dump();
+  for (const char* bad : {"modified", "missing", "added"}) {
+    EXPECT_EQ(f[bad].get<int>(), 0) << bad << ": " << f.dump();
+    EXPECT_EQ(j["primitives"][bad].get<int>(), 0) << bad << ": " << j["primitives"].dump();
+  }
+}
+
+/// The face on `surface` (cover entity) reported modified, and nothing missing.
+void expect_modified_face(const json& j, std::uint64_t surface) {
+  EXPECT_EQ(j["verdict"], "marked_modified") << j.dump();
+  const json& f = j["faces"];
+  EXPECT_GE(f["modified"].get<int>(), 1) << f.dump();
+  EXPECT_EQ(f["missing"].get<int>(), 0) << f.dump();
+  const auto entry = std::find_if(f["non_identical"].begin(), f["non_identical"].end(), [&](const json& e) {
+    return e["verdict"] == "modified" && e["cover_entity"] == surface;
+  });
+  EXPECT_NE(entry, f["non_identical"].end()) << "#" << surface << " not modified: " << f.dump();
+}
+
+/// The motion of the robustness suite's "similarity" attack (tests/robustness/attacks.cpp,
+/// mm_to_inch_motion): scale 1/25.4, rotation 0.7 rad about (1, 2, 3).
+void expect_mm_to_inch(const json& j) {
+  const json& s = j["similarity"];
+  ASSERT_TRUE(s.is_object()) << j.dump();
+  EXPECT_NEAR(s["scale"].get<double>(), 1.0 / 25.4, 1e-9);
+  EXPECT_NEAR(s["angle_deg"].get<double>(), 0.7 * 180.0 / std::numbers::pi, 1e-6);
+  const double n = std::sqrt(14.0);
+  EXPECT_NEAR(s["axis"][0].get<double>(), 1 / n, 1e-6);
+  EXPECT_NEAR(s["axis"][1].get<double>(), 2 / n, 1e-6);
+  EXPECT_NEAR(s["axis"][2].get<double>(), 3 / n, 1e-6);
+}
+
+class VerifyAttacked : public ::testing::Test {
+ protected:
+  /// Marks `cover_file` into the test's registry; false (with a failure) if that fails.
+  bool mark(const fs::path& cover_file) {
+    cover_file_ = cover_file;
+    key_ = (dir_ / "owner.key").string();
+    if (knotmark({"keygen", "-o", key_}).code != 0) return false;
+    const Ran embed = knotmark({"embed", cover_file.string(), "-o", marked().string(), "--key", key_, "--message",
+                                "robust", "--registry", db().string()});
+    EXPECT_EQ(embed.code, 0) << embed.err;
+    auto cover = read_cover(cover_file);
+    EXPECT_TRUE(cover) << (cover ? "" : cover.error().message);
+    if (embed.code != 0 || !cover || !cover->record.faces) return false;
+    cover_ = *cover;
+    for (const FacePrint& f : *cover_.record.faces)
+      if (f.kind == SurfaceKind::bspline && f.primitive && f.instances == 1) {
+        bspline_entity_ = f.entity;
+        break;
+      }
+    return bspline_entity_ != 0;
+  }
+  fs::path marked() const { return dir_ / "marked.step"; }
+  fs::path db() const { return dir_ / "marks.db"; }
+  std::size_t faces() const { return cover_.record.faces->size(); }
+
+  /// (a), (b): the attacked copy keeps every face, with the original and with the registry.
+  void expect_attack_keeps_everything(const std::string& id) {
+    SCOPED_TRACE(id);
+    const fs::path out = dir_ / (id + ".step");
+    attack(id, marked(), cover_file_, out);
+    for (bool registry : {false, true}) {
+      SCOPED_TRACE(registry ? "--registry" : "--original");
+      const json j = verify(out, registry ? "--registry" : "--original", registry ? db() : cover_file_, key_, 0);
+      expect_everything_kept(j, faces());
+      if (id == "similarity") expect_mm_to_inch(j);
+      else EXPECT_TRUE(j["similarity"].is_null()) << j.dump();
+    }
+  }
+
+  /// (c): one pole of one slotted B-spline surface moved by 1 % of the model size, then attacked.
+  void expect_modified_face_found(const std::string& id) {
+    SCOPED_TRACE(id);
+    const fs::path edited = dir_ / "edited.step", out = dir_ / (id + "-edited.step");
+    write_text(edited, move_one_pole(read_text(marked()), bspline_entity_, 0.01 * cover_.record.model_size));
+    attack(id, edited, cover_file_, out);
+    const json j = verify(out, "--original", cover_file_, key_, 5);
+    expect_modified_face(j, bspline_entity_);
+    if (id == "similarity") expect_mm_to_inch(j);
+  }
+
+  /// (d) A registry record as format 2 wrote it (no "nets" beside "unmarked", no parameter values
+  /// in the face prints) and one as format 1 (no faces either) still load and verify the marked copy.
+  void expect_older_formats_verify() {
+    json doc = json::from_cbor(serialize(cover_.record));
+    ASSERT_EQ(doc["format"].get<int>(), 3);
+    doc["format"] = 2;
+    doc.erase("nets");
+    for (json& f : doc["faces"])
+      if (f.size() > 10) f.erase(10);
+    json format1 = doc;
+    format1["format"] = 1;
+    format1.erase("faces");
+    for (const auto& [format, old] : {std::pair{2, doc}, std::pair{1, format1}}) {
+      SCOPED_TRACE("format " + std::to_string(format));
+      auto record = deserialize_record(json::to_cbor(old));
+      ASSERT_TRUE(record) << record.error().message;
+      EXPECT_EQ(record->unmarked_nets.size(), cover_.record.unmarked_nets.size());
+      for (const NetRecord& n : record->unmarked_nets) EXPECT_TRUE(n.sample_poles.empty());
+      EXPECT_EQ(record->faces.has_value(), format == 2);
+      const fs::path old_db = dir_ / ("format" + std::to_string(format) + ".db");
+      {
+        auto registry = Registry::open(old_db);
+        ASSERT_TRUE(registry);
+        ASSERT_TRUE(registry->add_cover(cover_.fingerprint, cover_.source_name, cover_.source_hash, *record));
+      }
+      const json j = verify(marked(), "--registry", old_db, key_, 0);
+      EXPECT_EQ(j["verdict"], "marked_identical") << j.dump();
+      EXPECT_EQ(j["faces"]["available"].get<bool>(), format == 2);
+      if (format == 2) expect_everything_kept(j, faces());
+    }
+    // The current format keeps what the older ones lacked.
+    auto now = deserialize_record(serialize(cover_.record));
+    ASSERT_TRUE(now);
+    for (const NetRecord& n : now->unmarked_nets) EXPECT_FALSE(n.sample_poles.empty());
+  }
+
+  TempDir dir_;
+  fs::path cover_file_;
+  std::string key_;
+  Cover cover_;
+  std::uint64_t bspline_entity_ = 0;
+};
+
+TEST_F(VerifyAttacked, SampleRoundedAndMovedKeepsEveryFace) {
+  ASSERT_TRUE(mark(sample_model()));
+  for (const char* id : {"round10", "round8", "similarity"}) expect_attack_keeps_everything(id);
+}
+
+TEST_F(VerifyAttacked, SampleModifiedFaceIsFoundAfterRoundingAndMotion) {
+  ASSERT_TRUE(mark(sample_model()));
+  for (const char* id : {"round10", "round8", "similarity"}) expect_modified_face_found(id);
+}
+
+TEST_F(VerifyAttacked, CorpusFileRoundedMovedAndModified) {
+  const fs::path file = corpus_dir() / "occt__bug32596_abc_0_13.step";
+  if (!fs::exists(file)) GTEST_SKIP() << "corpus file absent: " << file;
+  ASSERT_TRUE(mark(file));
+  EXPECT_GT(cover_.record.unmarked_nets.size(), 0u);  // nets without slots, matched through the record's data
+  for (const char* id : {"round8", "similarity"}) {
+    expect_attack_keeps_everything(id);
+    expect_modified_face_found(id);
+  }
+  expect_older_formats_verify();
+}
+
+TEST_F(VerifyAttacked, SampleOlderRecordFormatsStillVerify) {
+  ASSERT_TRUE(mark(sample_model()));
+  expect_older_formats_verify();
+}
+
+}  // namespace
+}  // namespace knotmark::testing
