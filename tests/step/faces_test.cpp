@@ -292,7 +292,8 @@ TEST(FacePrints, AssemblyInstancesCountOnceWithTheirNumber) {
 }
 
 // Given prints that differ only by re-export rounding (a few quanta, a flipped normal), they
-// pair as the same face; beyond 1e-7 of the model size they are a modified face.
+// pair as the same face; beyond the face tolerance (1e-5 of the model size, extraction's net
+// matching tolerance) they are a modified face.
 TEST(FacePrints, RoundingIsToleratedAndRealChangesAreNot) {
   FacePrint plane;
   plane.kind = SurfaceKind::plane;
@@ -303,7 +304,7 @@ TEST(FacePrints, RoundingIsToleratedAndRealChangesAreNot) {
   noisy.surface = {0, 0, -1000000000, -5003};  // the same plane, normal the other way, 3 quanta off
   noisy.vertex_moments[0] += 2;
   FacePrint moved = plane;
-  moved.surface[3] += 5000;
+  moved.surface[3] += 100000;  // 1e-4 of the model size
   const std::vector<FacePrint> cover{plane};
   const auto same = brep::match_faces(cover, std::vector<FacePrint>{noisy});
   ASSERT_EQ(same.size(), 1u);
