@@ -32,8 +32,22 @@ set_target_properties(knotmark_reread_tolerances PROPERTIES OUTPUT_NAME knotmark
 knotmark_link_occt(knotmark_reread_tolerances PRIVATE)
 knotmark_warnings(knotmark_reread_tolerances)
 
+# Discovery decisions of a file (slots, skip reasons, record digests), for before/after diffs.
+add_executable(knotmark_survey_dump survey_dump.cpp)
+set_target_properties(knotmark_survey_dump PROPERTIES OUTPUT_NAME knotmark-survey-dump)
+target_link_libraries(knotmark_survey_dump PRIVATE knotmark::knotmark)
+knotmark_link_occt(knotmark_survey_dump PRIVATE)
+knotmark_warnings(knotmark_survey_dump)
+
 # knotmark-reread-topology ORIGINAL MARKED: faces whose edge count differs after OCCT's read.
 add_executable(knotmark_reread_topology reread_topology.cpp)
 set_target_properties(knotmark_reread_topology PROPERTIES OUTPUT_NAME knotmark-reread-topology)
 knotmark_link_occt(knotmark_reread_topology PRIVATE)
 knotmark_warnings(knotmark_reread_topology)
+
+# One face's area, cover against marked copy: BRepGProp and an independent quadrature (docs/brep.md).
+add_executable(knotmark_face_area face_area.cpp)
+set_target_properties(knotmark_face_area PROPERTIES OUTPUT_NAME knotmark-face-area)
+target_link_libraries(knotmark_face_area PRIVATE knotmark::knotmark)
+knotmark_link_occt(knotmark_face_area PRIVATE)
+knotmark_warnings(knotmark_face_area)
