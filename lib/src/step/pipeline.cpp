@@ -858,14 +858,65 @@ Registration registration_of(const brep::Similarity& t) {
   return out;
 }
 
+/// Unmarked nets that the matcher left out because two suspect nets fit them equally well (it
+/// will not guess a slot's net): for verify either is the same geometry, so each takes the first
+/// unpaired suspect net of its structure whose sample poles agree within the matcher's tolerance
+/// (match.cpp's match_tolerance_rel), seen through the registration if there is one.
+void pair_ambiguous_nets(const CoverRecord& all, std::size_t first, const brep::StegoNets& nets,
+                         const std::optional<brep::Similarity>& registration,
+                         std::vector<std::optional<brep::Match>>& matches, std::vector<bool>& paired) {
+  const double size = all.model_size > 0 ? all.model_size : 1.0;
+  const brep::Similarity to_cover = registration ? registration->inverse() : brep::Similarity{};
+  const double tol = no_motion_rel * size;
+  auto near = [&](const PrimitiveRecord& r, std::size_t i) {
+    const bool surface = i < nets.surfaces.size();
+    if (surface != (r.kind == PrimitiveKind::surface)) return false;
+    for (unsigned bits = 0; bits < (surface ? 8u : 4u); bits += surface ? 1u : 2u) {
+      std::vector<std::array<double, 3>> samples;
+      if (surface) {
+        const Geom_BSplineSurface& g = *nets.surfaces[i];
+        const brep::RepeatedRows rep = brep::repeated_rows(g);
+        const std::pair<int, std::size_t> a{g.UDegree(), std::size_t(g.NbUPoles() - int(rep.u))},
+            b{g.VDegree(), std::size_t(g.NbVPoles() - int(rep.v))};
+        const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count()}, rb{r.v.degree, r.v.pole_count()};
+        if (!((a == ra && b == rb) || (a == rb && b == ra))) return false;
+        samples = brep::samples_under(g, bits);
+      } else {
+        const Geom_BSplineCurve& c = *nets.curves[i - nets.surfaces.size()];
+        if (c.Degree() != r.u.degree || std::size_t(c.NbPoles()) != r.u.pole_count()) return false;
+        samples = brep::samples_under(c, bits);
+      }
+      if (samples.size() != r.sample_poles.size()) continue;
+      bool all_near = true;
+      for (std::size_t k = 0; k < samples.size() && all_near; ++k) {
+        const brep::Point3 p = to_cover.apply(samples[k]);
+        const auto& q = r.sample_poles[k];
+        all_near = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) <= tol;
+      }
+      if (all_near) return true;
+    }
+    return false;
+  };
+  for (std::size_t k = first; k < all.primitives.size(); ++k) {
+    if (matches[k]) continue;
+    for (std::size_t i = 0; i < paired.size(); ++i)
+      if (!paired[i] && near(all.primitives[k], i)) {
+        paired[i] = true;
+        matches[k] = brep::Match{i, {}, false};
+        break;
+      }
+  }
+}
+
 // The suspect's B-spline nets, printed at the cover's scale, against every net the cover had
 // (those with slots and those without): one of the cover's unmarked nets that the suspect lacks
 // is missing, a suspect net in neither is added. A net that the matcher paired with a slotted
 // primitive (also through its tolerant and registered passes) is never added. With a record of
 // format 3, the unmarked nets go through the same matcher as the slotted ones (rounded and moved
 // suspects pair them too); older records hold only their fingerprints, compared exactly.
-void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, GeometryComparison& out,
-                           std::optional<brep::Similarity>& registration) {
+// `choice` selects among equally good registrations (brep::match), `*choices` receives their number.
+void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, std::size_t choice,
+                           std::size_t* choices, GeometryComparison& out, std::optional<brep::Similarity>& registration) {
   const bool detailed = std::all_of(record.unmarked_nets.begin(), record.unmarked_nets.end(),
                                     [](const NetRecord& n) { return !n.sample_poles.empty(); });
   CoverRecord all = record;
@@ -884,10 +935,11 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
       p.anchor = n.anchor;
       all.primitives.push_back(std::move(p));
     }
-  const std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, 0, nullptr, &registration);
+  std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, choice, choices, &registration);
   std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
   for (const auto& m : matches)
     if (m) paired[m->stego_index] = true;
+  if (detailed) pair_ambiguous_nets(all, record.primitives.size(), nets, registration, matches, paired);
   std::multiset<Fingerprint> suspect_nets;
   const double size = record.model_size;
   for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
@@ -925,32 +977,45 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     Verdict& p = verdict[cover.record.slots[k].primitive];
     p = std::max(p, v);
   }
-  GeometryComparison out;
+  GeometryComparison first;
   for (Verdict v : verdict) {
-    out.identical += v == Verdict::identical;
-    out.reparameterized += v == Verdict::reparameterized;
-    out.modified += v == Verdict::modified;
-    out.missing += v == Verdict::missing;
+    first.identical += v == Verdict::identical;
+    first.reparameterized += v == Verdict::reparameterized;
+    first.modified += v == Verdict::modified;
+    first.missing += v == Verdict::missing;
   }
-  std::optional<brep::Similarity> registration;
-  auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
-    const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
-    compare_unmarked_nets(cover.record, nets, out, registration);
-    return {};
-  });
-  if (!nets_ok) return Unexpected(nets_ok.error());
-  // A registration that moves no anchor beyond the face tolerance is no motion (a damaged suspect
-  // can need one to pair its nets): faces are then compared as they are.
-  if (registration && moves_the_model(cover.record, *registration)) out.registration = registration_of(*registration);
-  else registration.reset();
-  if (!cover.record.faces) return out;  // a record from before face prints: primitives only
-  auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
-    compare_faces(suspect, cover, verdict,
-                  registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt, out);
-    return {};
-  });
-  if (!faces) return Unexpected(faces.error());
-  return out;
+  // A symmetric part moved as a whole has several equally good registrations (brep::match); the
+  // one that leaves the fewest nets and faces unexplained is the comparison.
+  auto problems = [](const GeometryComparison& g) {
+    return g.missing + g.added + g.faces.modified + g.faces.missing + g.faces.added;
+  };
+  std::optional<GeometryComparison> best;
+  std::size_t choices = 1;
+  for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
+    GeometryComparison out = first;
+    std::optional<brep::Similarity> registration;
+    auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
+      const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
+      compare_unmarked_nets(cover.record, nets, choice, &choices, out, registration);
+      return {};
+    });
+    if (!nets_ok) return Unexpected(nets_ok.error());
+    // A registration that moves no anchor beyond the face tolerance is no motion (a damaged
+    // suspect can need one to pair its nets): faces are then compared as they are.
+    if (registration && moves_the_model(cover.record, *registration)) out.registration = registration_of(*registration);
+    else registration.reset();
+    if (cover.record.faces) {
+      auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
+        compare_faces(suspect, cover, verdict,
+                      registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt, out);
+        return {};
+      });
+      if (!faces) return Unexpected(faces.error());
+    }
+    if (!best || problems(out) < problems(*best)) best = std::move(out);
+    if (problems(*best) == 0) break;
+  }
+  return *best;
 }
 
 }  // namespace knotmark
