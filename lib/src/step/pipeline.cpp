@@ -11,12 +11,16 @@
 #include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
+#include <gp_Mat.hxx>
+#include <gp_Quaternion.hxx>
 
 #include <sodium.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <unistd.h>
@@ -142,18 +146,32 @@ void keep_spliceable(Loaded& l) {
   m = std::move(kept);
 }
 
-// The fingerprints of every B-spline net that carries no slot, for verify.
+// Every B-spline net that carries no slot (and is no copy of a slotted net), with what verify
+// needs to find it again in a rounded or moved suspect: structure, sample poles, anchor.
 void note_unmarked_nets(Loaded& l) {
   CoverRecord& record = l.model.survey.record;
   std::set<Fingerprint> marked;
   for (const PrimitiveRecord& p : record.primitives) marked.insert(p.fingerprint);
   const brep::StegoNets nets = brep::all_nets(l.read.shape);
-  auto note = [&](const Fingerprint& f) {
-    if (!marked.count(f)) record.unmarked_nets.push_back(f);
+  auto note = [&](const brep::NetPrint& print, PrimitiveKind kind, std::array<std::uint32_t, 4> structure,
+                  const std::array<double, 3>& anchor) {
+    if (!marked.count(print.fingerprint)) record.unmarked_nets.push_back({print.fingerprint, kind, structure, print.samples, anchor});
   };
-  for (const auto& n : nets.surfaces) note(brep::print_surface(*n, record.model_size).fingerprint);
-  for (const auto& n : nets.curves) note(brep::print_curve(*n, record.model_size).fingerprint);
-  std::sort(record.unmarked_nets.begin(), record.unmarked_nets.end());
+  for (std::size_t i = 0; i < nets.surfaces.size(); ++i) {
+    const Geom_BSplineSurface& s = *nets.surfaces[i];
+    const brep::RepeatedRows rep = brep::repeated_rows(s);
+    note(brep::print_surface(s, record.model_size), PrimitiveKind::surface,
+         {std::uint32_t(s.UDegree()), std::uint32_t(s.NbUPoles() - int(rep.u)), std::uint32_t(s.VDegree()),
+          std::uint32_t(s.NbVPoles() - int(rep.v))},
+         nets.anchors[i]);
+  }
+  for (std::size_t i = 0; i < nets.curves.size(); ++i) {
+    const Geom_BSplineCurve& c = *nets.curves[i];
+    note(brep::print_curve(c, record.model_size), PrimitiveKind::curve,
+         {std::uint32_t(c.Degree()), std::uint32_t(c.NbPoles()), 0, 0}, nets.anchors[nets.surfaces.size() + i]);
+  }
+  std::sort(record.unmarked_nets.begin(), record.unmarked_nets.end(),
+            [](const NetRecord& a, const NetRecord& b) { return a.fingerprint < b.fingerprint; });
 }
 
 // One print per face TShape, with its surface's STEP #id and the primitive that carries its slots.
@@ -165,7 +183,10 @@ void note_face_prints(Loaded& l) {
   std::vector<FacePrint> faces;
   for (brep::PrintedFace& f : brep::print_faces(l.read.shape, record.model_size)) {
     if (const int* id = l.read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
-    if (auto it = primitive_of.find(f.face.TShape().get()); it != primitive_of.end()) f.print.primitive = it->second;
+    if (auto it = primitive_of.find(f.face.TShape().get()); it != primitive_of.end()) {
+      f.print.primitive = it->second;
+      f.print.parameter_values.clear();  // its slots judge its parameters (judge_same_face)
+    }
     faces.push_back(std::move(f.print));
   }
   record.faces = std::move(faces);
@@ -749,7 +770,7 @@ void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std
         out.why = "its control net is not in the suspect";
         break;
     }
-  } else if (cover.parameters == suspect.parameters) {
+  } else if (brep::same_parameters(cover, suspect)) {
     out.verdict = FaceVerdict::identical;
   } else if (cover.kind == SurfaceKind::bspline || cover.kind == SurfaceKind::bezier) {
     // No slot, so no recorded knots to fit a map to; the mark never touches such a surface.
@@ -765,12 +786,13 @@ void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std
   }
 }
 
+// `to_cover`: the registration of a moved suspect, undone before printing its faces.
 void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector<PrimitiveVerdict>& primitives,
-                   GeometryComparison& out) {
+                   const std::optional<brep::Similarity>& to_cover, GeometryComparison& out) {
   const std::vector<FacePrint>& cover_faces = *cover.record.faces;
   const step::ReadModel& read = SuspectAccess::read(suspect);
   std::vector<FacePrint> suspect_faces;
-  for (brep::PrintedFace& f : brep::print_faces(read.shape, cover.record.model_size)) {
+  for (brep::PrintedFace& f : brep::print_faces(read.shape, cover.record.model_size, to_cover)) {
     if (const int* id = read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
     suspect_faces.push_back(std::move(f.print));
   }
@@ -808,6 +830,137 @@ void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector
   }
 }
 
+/// How far a registration may move the cover's anchors and still be no motion: the net matching's
+/// tolerance (match.cpp's match_tolerance_rel).
+constexpr double no_motion_rel = 1e-5;
+
+bool moves_the_model(const CoverRecord& record, const brep::Similarity& t) {
+  const double size = record.model_size > 0 ? record.model_size : 1.0;
+  for (const PrimitiveRecord& p : record.primitives) {
+    const brep::Point3 moved = t.apply(p.anchor);
+    if (std::hypot(moved[0] - p.anchor[0], moved[1] - p.anchor[1], moved[2] - p.anchor[2]) > no_motion_rel * size)
+      return true;
+  }
+  return false;
+}
+
+Registration registration_of(const brep::Similarity& t) {
+  const auto& r = t.rotation;
+  gp_Mat m(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2]);
+  gp_Vec axis;
+  double angle = 0;
+  gp_Quaternion(m).GetVectorAndAngle(axis, angle);
+  Registration out;
+  out.scale = t.scale;
+  out.angle_deg = angle * 180.0 / std::numbers::pi;
+  if (axis.Magnitude() > 0) out.axis = {axis.X() / axis.Magnitude(), axis.Y() / axis.Magnitude(), axis.Z() / axis.Magnitude()};
+  out.translation = t.shift;
+  return out;
+}
+
+/// Unmarked nets that the matcher left out because two suspect nets fit them equally well (it
+/// will not guess a slot's net): for verify either is the same geometry, so each takes the first
+/// unpaired suspect net of its structure whose sample poles agree within the matcher's tolerance
+/// (match.cpp's match_tolerance_rel), seen through the registration if there is one.
+void pair_ambiguous_nets(const CoverRecord& all, std::size_t first, const brep::StegoNets& nets,
+                         const std::optional<brep::Similarity>& registration,
+                         std::vector<std::optional<brep::Match>>& matches, std::vector<bool>& paired) {
+  const double size = all.model_size > 0 ? all.model_size : 1.0;
+  const brep::Similarity to_cover = registration ? registration->inverse() : brep::Similarity{};
+  const double tol = no_motion_rel * size;
+  auto near = [&](const PrimitiveRecord& r, std::size_t i) {
+    const bool surface = i < nets.surfaces.size();
+    if (surface != (r.kind == PrimitiveKind::surface)) return false;
+    for (unsigned bits = 0; bits < (surface ? 8u : 4u); bits += surface ? 1u : 2u) {
+      std::vector<std::array<double, 3>> samples;
+      if (surface) {
+        const Geom_BSplineSurface& g = *nets.surfaces[i];
+        const brep::RepeatedRows rep = brep::repeated_rows(g);
+        const std::pair<int, std::size_t> a{g.UDegree(), std::size_t(g.NbUPoles() - int(rep.u))},
+            b{g.VDegree(), std::size_t(g.NbVPoles() - int(rep.v))};
+        const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count()}, rb{r.v.degree, r.v.pole_count()};
+        if (!((a == ra && b == rb) || (a == rb && b == ra))) return false;
+        samples = brep::samples_under(g, bits);
+      } else {
+        const Geom_BSplineCurve& c = *nets.curves[i - nets.surfaces.size()];
+        if (c.Degree() != r.u.degree || std::size_t(c.NbPoles()) != r.u.pole_count()) return false;
+        samples = brep::samples_under(c, bits);
+      }
+      if (samples.size() != r.sample_poles.size()) continue;
+      bool all_near = true;
+      for (std::size_t k = 0; k < samples.size() && all_near; ++k) {
+        const brep::Point3 p = to_cover.apply(samples[k]);
+        const auto& q = r.sample_poles[k];
+        all_near = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) <= tol;
+      }
+      if (all_near) return true;
+    }
+    return false;
+  };
+  for (std::size_t k = first; k < all.primitives.size(); ++k) {
+    if (matches[k]) continue;
+    for (std::size_t i = 0; i < paired.size(); ++i)
+      if (!paired[i] && near(all.primitives[k], i)) {
+        paired[i] = true;
+        matches[k] = brep::Match{i, {}, false};
+        break;
+      }
+  }
+}
+
+// The suspect's B-spline nets, printed at the cover's scale, against every net the cover had
+// (those with slots and those without): one of the cover's unmarked nets that the suspect lacks
+// is missing, a suspect net in neither is added. A net that the matcher paired with a slotted
+// primitive (also through its tolerant and registered passes) is never added. With a record of
+// format 3, the unmarked nets go through the same matcher as the slotted ones (rounded and moved
+// suspects pair them too); older records hold only their fingerprints, compared exactly.
+// `choice` selects among equally good registrations (brep::match), `*choices` receives their number.
+void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, std::size_t choice,
+                           std::size_t* choices, GeometryComparison& out, std::optional<brep::Similarity>& registration) {
+  const bool detailed = std::all_of(record.unmarked_nets.begin(), record.unmarked_nets.end(),
+                                    [](const NetRecord& n) { return !n.sample_poles.empty(); });
+  CoverRecord all = record;
+  if (detailed)
+    for (const NetRecord& n : record.unmarked_nets) {
+      PrimitiveRecord p;
+      p.fingerprint = n.fingerprint;
+      p.kind = n.kind;
+      // Only degree and pole count matter to the matcher: {0, 1} with end multiplicities that sum to them.
+      auto direction = [](std::uint32_t degree, std::uint32_t poles) {
+        return KnotVector{int(degree), {0.0, 1.0}, {int(degree) + 1, int(poles)}};
+      };
+      p.u = direction(n.structure[0], n.structure[1]);
+      if (n.kind == PrimitiveKind::surface) p.v = direction(n.structure[2], n.structure[3]);
+      p.sample_poles = n.sample_poles;
+      p.anchor = n.anchor;
+      all.primitives.push_back(std::move(p));
+    }
+  std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, choice, choices, &registration);
+  std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
+  for (const auto& m : matches)
+    if (m) paired[m->stego_index] = true;
+  if (detailed) pair_ambiguous_nets(all, record.primitives.size(), nets, registration, matches, paired);
+  std::multiset<Fingerprint> suspect_nets;
+  const double size = record.model_size;
+  for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
+    if (!paired[i]) suspect_nets.insert(brep::print_surface(*nets.surfaces[i], size).fingerprint);
+  for (std::size_t i = 0; i < nets.curves.size(); ++i)
+    if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
+  // A further copy of a slotted net is no news: the record keeps a slotted net's fingerprint
+  // once, and leaves its duplicates out of unmarked_nets.
+  std::multiset<Fingerprint> cover_nets;
+  for (const PrimitiveRecord& p : record.primitives) cover_nets.insert(p.fingerprint);
+  if (detailed) {
+    for (std::size_t k = record.primitives.size(); k < matches.size(); ++k) out.missing += !matches[k];
+  } else {
+    for (const NetRecord& n : record.unmarked_nets) {
+      out.missing += !suspect_nets.count(n.fingerprint);
+      cover_nets.insert(n.fingerprint);
+    }
+  }
+  for (const Fingerprint& f : suspect_nets) out.added += !cover_nets.count(f);
+}
+
 }  // namespace
 
 Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover, const MarkOptions& options) {
@@ -824,44 +977,45 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     Verdict& p = verdict[cover.record.slots[k].primitive];
     p = std::max(p, v);
   }
-  GeometryComparison out;
+  GeometryComparison first;
   for (Verdict v : verdict) {
-    out.identical += v == Verdict::identical;
-    out.reparameterized += v == Verdict::reparameterized;
-    out.modified += v == Verdict::modified;
-    out.missing += v == Verdict::missing;
+    first.identical += v == Verdict::identical;
+    first.reparameterized += v == Verdict::reparameterized;
+    first.modified += v == Verdict::modified;
+    first.missing += v == Verdict::missing;
   }
-  // Every B-spline net of the suspect, printed at the cover's scale, against every net the cover
-  // had (those with slots and those without): a net in neither is added, one of the cover's
-  // unmarked nets that the suspect lacks is missing. A net that the matcher paired with a slotted
-  // primitive (also through its tolerant fallback, so after rounding) is never added.
-  std::multiset<Fingerprint> suspect_nets;
-  auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
-    const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
-    std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
-    for (const auto& m : brep::match(cover.record, nets))
-      if (m) paired[m->stego_index] = true;
-    const double size = cover.record.model_size;
-    for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
-      if (!paired[i]) suspect_nets.insert(brep::print_surface(*nets.surfaces[i], size).fingerprint);
-    for (std::size_t i = 0; i < nets.curves.size(); ++i)
-      if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
-    return {};
-  });
-  if (!nets_ok) return Unexpected(nets_ok.error());
-  std::multiset<Fingerprint> cover_nets(cover.record.unmarked_nets.begin(), cover.record.unmarked_nets.end());
-  for (const Fingerprint& f : cover.record.unmarked_nets) out.missing += !suspect_nets.count(f);
-  // A further copy of a slotted net is no news either: the record keeps a slotted net's
-  // fingerprint once, and leaves its duplicates out of unmarked_nets.
-  for (const PrimitiveRecord& p : cover.record.primitives) cover_nets.insert(p.fingerprint);
-  for (const Fingerprint& f : suspect_nets) out.added += !cover_nets.count(f);
-  if (!cover.record.faces) return out;  // a record from before face prints: primitives only
-  auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
-    compare_faces(suspect, cover, verdict, out);
-    return {};
-  });
-  if (!faces) return Unexpected(faces.error());
-  return out;
+  // A symmetric part moved as a whole has several equally good registrations (brep::match); the
+  // one that leaves the fewest nets and faces unexplained is the comparison.
+  auto problems = [](const GeometryComparison& g) {
+    return g.missing + g.added + g.faces.modified + g.faces.missing + g.faces.added;
+  };
+  std::optional<GeometryComparison> best;
+  std::size_t choices = 1;
+  for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
+    GeometryComparison out = first;
+    std::optional<brep::Similarity> registration;
+    auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
+      const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
+      compare_unmarked_nets(cover.record, nets, choice, &choices, out, registration);
+      return {};
+    });
+    if (!nets_ok) return Unexpected(nets_ok.error());
+    // A registration that moves no anchor beyond the face tolerance is no motion (a damaged
+    // suspect can need one to pair its nets): faces are then compared as they are.
+    if (registration && moves_the_model(cover.record, *registration)) out.registration = registration_of(*registration);
+    else registration.reset();
+    if (cover.record.faces) {
+      auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
+        compare_faces(suspect, cover, verdict,
+                      registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt, out);
+        return {};
+      });
+      if (!faces) return Unexpected(faces.error());
+    }
+    if (!best || problems(out) < problems(*best)) best = std::move(out);
+    if (problems(*best) == 0) break;
+  }
+  return *best;
 }
 
 }  // namespace knotmark
