@@ -4,15 +4,22 @@
 // a stego changed by far less than any tolerance is caught.
 #include <gtest/gtest.h>
 
+#include <BRepBuilderAPI_MakeEdge.hxx>
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRepBuilderAPI_MakeWire.hxx>
 #include <BRepGProp.hxx>
 #include <BRep_Tool.hxx>
 #include <GProp_GProps.hxx>
 #include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
+#include <Geom2d_Line.hxx>
 #include <Geom_Plane.hxx>
 #include <TopExp.hxx>
 #include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
+#include <TColStd_Array1OfInteger.hxx>
+#include <TColStd_Array1OfReal.hxx>
+#include <TColgp_Array2OfPnt.hxx>
 #include <TopoDS.hxx>
 
 #include <algorithm>
@@ -163,6 +170,46 @@ TEST(BrepQuadrature, PlaneFacesWithBsplineEdges) {
   }
   ASSERT_GT(planes_with_bspline_edges, 0);
   expect_paired_exact("swept", shape, 2013);
+}
+
+TEST(BrepQuadrature, PcurvePastAShortEndSpanIsClamped) {
+  // As on occt__trj7_b1-ec-214 face 311: the surface's last u span is 4e-7 long and the face's
+  // boundary runs 5e-4 past it. Past its bounds a B-spline is the polynomial continuation of its
+  // end span (here |S_u x S_v| grows by ~1e10): the rule must integrate along the path clamped
+  // to the bounds, or its area is garbage on both sides, and so is the drift between them
+  // (before the clamp: 77931 here against 75.13; BRepGProp itself gives 4e10 on this face).
+  TColgp_Array2OfPnt poles(1, 5, 1, 4);
+  for (int i = 1; i <= 5; ++i)
+    for (int j = 1; j <= 4; ++j)
+      poles(i, j) = gp_Pnt(10.0 * (i - 1) / 4.0, 10.0 * (j - 1) / 3.0, std::sin(0.7 * i) + 0.3 * std::cos(1.3 * j));
+  TColStd_Array1OfReal uk(1, 3), vk(1, 2);
+  TColStd_Array1OfInteger um(1, 3), vm(1, 2);
+  const double u_last = 1.0 + 4e-7;
+  uk(1) = 0; uk(2) = 1; uk(3) = u_last;
+  um(1) = 4; um(2) = 1; um(3) = 4;
+  vk(1) = 0; vk(2) = 1;
+  vm(1) = 4; vm(2) = 4;
+  Handle(Geom_BSplineSurface) s = new Geom_BSplineSurface(poles, uk, vk, um, vm, 3, 3);
+  const gp_Pnt2d a(0.1, 0.1), b(u_last + 5e-4, 0.1), c(u_last + 5e-4, 0.9), d(0.1, 0.9);
+  auto side = [&](const gp_Pnt2d& p, const gp_Pnt2d& q) {
+    Handle(Geom2d_Line) l = new Geom2d_Line(p, gp_Dir2d(gp_Vec2d(p, q)));
+    return BRepBuilderAPI_MakeEdge(l, s, 0.0, p.Distance(q)).Edge();
+  };
+  BRepBuilderAPI_MakeWire wire;
+  wire.Add(side(a, b));
+  wire.Add(side(b, c));
+  wire.Add(side(c, d));
+  wire.Add(side(d, a));
+  BRepBuilderAPI_MakeFace make(s, wire.Wire(), true);
+  ASSERT_TRUE(make.IsDone());
+  const TopoDS_Face face = make.Face();
+  const auto rule = brep::face_integrals(face, gp_Pnt(0, 0, 0), false);
+  ASSERT_TRUE(rule);
+  // Clamped, the face is the part of the patch with u in [0.1, u_last], v in [0.1, 0.9].
+  GProp_GProps clamped;
+  BRepGProp::SurfaceProperties(BRepBuilderAPI_MakeFace(s, 0.1, u_last, 0.1, 0.9, 1e-7).Face(), clamped, 1e-12);
+  std::printf("past a short end span: rule %.12g, patch inside the bounds %.12g\n", rule->area, clamped.Mass());
+  EXPECT_NEAR(rule->area, clamped.Mass(), rule_vs_adaptive_bound * clamped.Mass());
 }
 
 TEST(BrepQuadrature, AdaptiveStillSelectable) {

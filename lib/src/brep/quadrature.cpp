@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <span>
 #include <utility>
@@ -212,8 +213,26 @@ void pcurve_breaks(const Handle(Geom2d_Curve)& pc, double a, double b, const Sur
   out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
+/// Where the rule may evaluate the surface: its parameter box, except in a periodic direction.
+/// A pcurve that runs past a bound (within its edge's tolerance) is clamped to it (the path, so
+/// its u stands still there), as BRepGProp_Gauss clamps to the face's UV box: past its bounds a B-spline is the polynomial
+/// continuation of its end span, which explodes on a short one (occt__trj7_b1-ec-214 face 311: a
+/// last u span of 3.7e-7, a pcurve 9e-4 past it, |S_u × S_v| of 1e17 there). Both sides are
+/// clamped in the cover's parameters; the maps fix the bounds, so the stego is still evaluated
+/// at the image of the same point.
+struct ParameterBox {
+  double u0, u1, v0, v1;
+  static ParameterBox of(const BRepAdaptor_Surface& s) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    const bool pu = s.IsUPeriodic(), pv = s.IsVPeriodic();
+    return {pu ? -inf : s.FirstUParameter(), pu ? inf : s.LastUParameter(), pv ? -inf : s.FirstVParameter(),
+            pv ? inf : s.LastVParameter()};
+  }
+};
+
 /// The outer nodes of a face's boundary; false when an edge has no pcurve.
-bool boundary_nodes(const TopoDS_Face& forward, const SurfaceBreaks& sb, const Rule& rule, std::vector<OuterNode>& out) {
+bool boundary_nodes(const TopoDS_Face& forward, const SurfaceBreaks& sb, const ParameterBox& box, const Rule& rule,
+                    std::vector<OuterNode>& out) {
   std::vector<double> cuts;
   for (TopExp_Explorer x(forward, TopAbs_EDGE); x.More(); x.Next()) {
     const TopoDS_Edge& e = TopoDS::Edge(x.Current());
@@ -231,7 +250,9 @@ bool boundary_nodes(const TopoDS_Face& forward, const SurfaceBreaks& sb, const R
         gp_Pnt2d p;
         gp_Vec2d d;
         pc->D1(mid + half * rule.x[k], p, d);
-        out.push_back({p.X(), p.Y(), sign * half * rule.w[k] * d.X()});
+        // On the clamped path u stands still where the pcurve is past a u bound.
+        const double u = std::clamp(p.X(), box.u0, box.u1);
+        out.push_back({u, std::clamp(p.Y(), box.v0, box.v1), u == p.X() ? sign * half * rule.w[k] * d.X() : 0.0});
       }
     }
   }
@@ -330,7 +351,7 @@ bool integrate_sides(const TopoDS_Face& cover, std::span<Side> sides, const BRep
   const TopoDS_Face forward = TopoDS::Face(cover.Oriented(TopAbs_FORWARD));
   if (cover.NbChildren() == 0) return natural_integrals(sides, cover_surface, sb, rule, origin);
   std::vector<OuterNode> nodes;
-  if (!boundary_nodes(forward, sb, rule, nodes)) return false;
+  if (!boundary_nodes(forward, sb, ParameterBox::of(cover_surface), rule, nodes)) return false;
   if (nodes.empty()) return true;
   // The base line: the lowest boundary node, so that the inner integrals stay near the domain.
   double v_base = nodes.front().v;
