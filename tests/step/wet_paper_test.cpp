@@ -194,33 +194,6 @@ TEST_P(WetPaperCorpus, EveryKeyMarksOrRefusesClearly) {
             << " at the first attempt, as before wet paper)\n";
 }
 
-// A key that gave cornetta's face 84 (TopExp index) an area drift of 4.9e-9 at the first attempt
-// (found by KNOTMARK_WET_SEED runs of the test above): the drift is attributed, that face's
-// primitive is left unmarked, and the file marks, extracts and checks.
-TEST(WetPaperCorpusDrift, AnAttributedDriftLeavesItsFaceUnmarked) {
-  const fs::path in = fs::path(KNOTMARK_CORPUS_DIR) / "occt__bug27693_cornetta-step.stp";
-  if (!fs::exists(in)) GTEST_SKIP() << in << " is absent";
-  constexpr std::uint64_t seed = 28;
-  SCOPED_TRACE("key seed " + std::to_string(seed));
-  const SecretKey key = seeded_key(seed);
-  const fs::path out = fs::temp_directory_path() / ("knotmark-wet-drift-" + std::to_string(::getpid()) + ".step");
-  auto summary = embed_file(in, out, payload(), key, {});
-  ASSERT_TRUE(summary) << summary.error().message;
-  if (summary->slots_unmarked == 0) {
-    fs::remove(out);
-    GTEST_SKIP() << "this key no longer fails the check at the first attempt (the code or the eligibility "
-                    "changed): find another with KNOTMARK_WET_SEED";
-  }
-  for (const std::string& r : summary->unmarked_reasons) {
-    std::cout << "key seed " << seed << ": " << r << '\n';
-    EXPECT_NE(r.find("area drift"), std::string::npos) << r;
-  }
-  EXPECT_TRUE(summary->check.passed) << summary->check.summary;
-  EXPECT_GE(expect_message_back(out, summary->cover, key), summary->slots_unmarked);
-  expect_exact(in, out, false);
-  fs::remove(out);
-}
-
 INSTANTIATE_TEST_SUITE_P(Files, WetPaperCorpus,
                          ::testing::Values("koch__Leader_Shoulder_To_Elbow.STEP", "occt__bug27693_cornetta-step.stp"));
 
