@@ -94,6 +94,13 @@ class Breaks {
   Breaks(std::vector<double> knots, double period) : knots_(std::move(knots)), period_(period) {}
   static Breaks angular() { return Breaks({0.0}, angular_step); }
 
+  /// The ends of the pieces of [lo, hi]: lo, the breaks inside, hi.
+  void pieces(double lo, double hi, std::vector<double>& out) const {
+    inside(lo, hi, out);
+    out.insert(out.begin(), lo);
+    out.push_back(hi);
+  }
+
   /// The breaks strictly inside (lo, hi), in increasing order, lo < hi.
   void inside(double lo, double hi, std::vector<double>& out) const {
     out.clear();
@@ -278,32 +285,38 @@ struct Side {
   FaceIntegrals sum;
 };
 
+/// ∫ f(x, y) dy over the pieces `cuts` of a v interval, x and y in the cover's parameters: the
+/// side's integrand at the mapped point, times the chain-rule factor u'(x)·v'(y).
+FaceIntegrals along_v(const Side& side, double x, const std::vector<double>& cuts, const Rule& rule,
+                      const gp_Pnt& origin) {
+  FaceIntegrals out;
+  const double gu = side.maps ? side.maps->u(x) : x;
+  const double du = side.maps ? side.maps->u.derivative(x) : 1.0;
+  for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
+    const double mid = 0.5 * (cuts[s] + cuts[s + 1]), half = 0.5 * (cuts[s + 1] - cuts[s]);
+    for (std::size_t k = 0; k < rule.x.size(); ++k) {
+      const double y = mid + half * rule.x[k];
+      const double hv = side.maps ? side.maps->v(y) : y;
+      const double dv = side.maps ? side.maps->v.derivative(y) : 1.0;
+      const Density f = density(*side.surface, gu, hv, du * dv, origin);
+      out.area += half * rule.w[k] * f.area;
+      out.volume += half * rule.w[k] * f.volume;
+    }
+  }
+  return out;
+}
+
 /// The inner integral ∫_{v_b}^{v} f(u, w) dw on every side, added with weight `w_du` × (−1) (Green).
 void add_inner(std::span<Side> sides, const OuterNode& node, double v_base, const Breaks& vb, const Rule& rule,
                const gp_Pnt& origin, std::vector<double>& cuts) {
   double lo = v_base, hi = node.v, dir = 1.0;
   if (hi < lo) { std::swap(lo, hi); dir = -1.0; }
   if (!(hi > lo)) return;
-  vb.inside(lo, hi, cuts);
-  cuts.insert(cuts.begin(), lo);
-  cuts.push_back(hi);
+  vb.pieces(lo, hi, cuts);
   for (Side& side : sides) {
-    double area = 0, volume = 0;
-    const double gu = side.maps ? side.maps->u(node.u) : node.u;
-    const double du = side.maps ? side.maps->u.derivative(node.u) : 1.0;
-    for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
-      const double mid = 0.5 * (cuts[s] + cuts[s + 1]), half = 0.5 * (cuts[s + 1] - cuts[s]);
-      for (std::size_t k = 0; k < rule.x.size(); ++k) {
-        const double y = mid + half * rule.x[k];
-        const double hv = side.maps ? side.maps->v(y) : y;
-        const double dv = side.maps ? side.maps->v.derivative(y) : 1.0;
-        const Density f = density(*side.surface, gu, hv, du * dv, origin);
-        area += half * rule.w[k] * f.area;
-        volume += half * rule.w[k] * f.volume;
-      }
-    }
-    side.sum.area -= dir * node.w_du * area;
-    side.sum.volume -= dir * node.w_du * volume;
+    const FaceIntegrals inner = along_v(side, node.u, cuts, rule, origin);
+    side.sum.area -= dir * node.w_du * inner.area;
+    side.sum.volume -= dir * node.w_du * inner.volume;
   }
 }
 
@@ -315,31 +328,15 @@ bool natural_integrals(std::span<Side> sides, const BRepAdaptor_Surface& cover, 
   if (Precision::IsInfinite(u0) || Precision::IsInfinite(u1) || Precision::IsInfinite(v0) || Precision::IsInfinite(v1))
     return false;
   std::vector<double> ucuts, vcuts;
-  sb.u.inside(u0, u1, ucuts);
-  ucuts.insert(ucuts.begin(), u0);
-  ucuts.push_back(u1);
-  sb.v.inside(v0, v1, vcuts);
-  vcuts.insert(vcuts.begin(), v0);
-  vcuts.push_back(v1);
+  sb.u.pieces(u0, u1, ucuts);
+  sb.v.pieces(v0, v1, vcuts);
   for (Side& side : sides)
     for (std::size_t i = 0; i + 1 < ucuts.size(); ++i) {
       const double umid = 0.5 * (ucuts[i] + ucuts[i + 1]), uhalf = 0.5 * (ucuts[i + 1] - ucuts[i]);
       for (std::size_t a = 0; a < rule.x.size(); ++a) {
-        const double x = umid + uhalf * rule.x[a];
-        const double gu = side.maps ? side.maps->u(x) : x;
-        const double du = side.maps ? side.maps->u.derivative(x) : 1.0;
-        for (std::size_t j = 0; j + 1 < vcuts.size(); ++j) {
-          const double vmid = 0.5 * (vcuts[j] + vcuts[j + 1]), vhalf = 0.5 * (vcuts[j + 1] - vcuts[j]);
-          for (std::size_t b = 0; b < rule.x.size(); ++b) {
-            const double y = vmid + vhalf * rule.x[b];
-            const double hv = side.maps ? side.maps->v(y) : y;
-            const double dv = side.maps ? side.maps->v.derivative(y) : 1.0;
-            const Density f = density(*side.surface, gu, hv, du * dv, origin);
-            const double w = uhalf * rule.w[a] * vhalf * rule.w[b];
-            side.sum.area += w * f.area;
-            side.sum.volume += w * f.volume;
-          }
-        }
+        const FaceIntegrals inner = along_v(side, umid + uhalf * rule.x[a], vcuts, rule, origin);
+        side.sum.area += uhalf * rule.w[a] * inner.area;
+        side.sum.volume += uhalf * rule.w[a] * inner.volume;
       }
     }
   return true;
