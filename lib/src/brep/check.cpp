@@ -414,33 +414,6 @@ std::vector<brep::Primitive> cover_primitives(const brep::Model& marked, const T
   return out;
 }
 
-/// The primitives of `marked` that a face of the marked shape uses: its surface's, and the curves
-/// of its edges.
-class PrimitivesOfFaces {
- public:
-  explicit PrimitivesOfFaces(const brep::Model& marked) {
-    for (std::size_t i = 0; i < marked.primitives.size(); ++i) {
-      const brep::Primitive& p = marked.primitives[i];
-      for (const TopoDS_Face& f : p.faces) of_[f.TShape().get()] = i;
-      for (const TopoDS_Edge& e : p.edges) of_[e.TShape().get()] = i;
-    }
-  }
-  std::vector<std::size_t> operator()(const TopoDS_Face& face) const {
-    std::vector<std::size_t> out;
-    auto add = [&](const TopoDS_Shape& s) {
-      if (auto it = of_.find(s.TShape().get()); it != of_.end() &&
-          std::find(out.begin(), out.end(), it->second) == out.end())
-        out.push_back(it->second);
-    };
-    add(face);
-    for (TopExp_Explorer x(face, TopAbs_EDGE); x.More(); x.Next()) add(x.Current());
-    return out;
-  }
-
- private:
-  std::map<const TopoDS_TShape*, std::size_t> of_;
-};
-
 /// The maps of each marked surface of `marked` (a model of the stego), by its stego handle, from
 /// the maps embed applied (parallel to the record's slots); surfaces without a slot are absent.
 std::map<const Standard_Transient*, brep::SurfaceMaps> surface_maps(const brep::Model& marked,
@@ -542,7 +515,7 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
     // Attribution only on a failure, so a passing check costs nothing more.
     const bool attribute = blame && marked && corresponds;
-    std::optional<PrimitivesOfFaces> primitives_of;
+    std::optional<brep::PrimitivesOfFaces> primitives_of;
     if (attribute && c.valid_before && !c.valid_after) primitives_of.emplace(*marked);
     if (primitives_of)
       for (std::size_t k = 0; k < changed1.size(); ++k) {

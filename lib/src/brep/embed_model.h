@@ -2,8 +2,12 @@
 // Internal: embedding on an already discovered (and possibly filtered) model, for callers that
 // narrow the primitives first (the STEP splice keeps only those whose entity it can rewrite).
 
+#include <TopExp_Explorer.hxx>
+
+#include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,6 +29,33 @@ struct FaceBlame {
   int face = 0;                          ///< index in TopExp::MapShapes(shape, TopAbs_FACE), from 1
   std::string why;                       ///< e.g. "invalid when marked (SelfIntersectingWire)"
   std::vector<std::size_t> primitives;   ///< indices into model.primitives
+};
+
+/// The primitives of `model` that a face uses, in FaceBlame's sense: its surface's, and the curves
+/// of its edges (first seen first).
+class PrimitivesOfFaces {
+ public:
+  explicit PrimitivesOfFaces(const Model& model) {
+    for (std::size_t i = 0; i < model.primitives.size(); ++i) {
+      const Primitive& p = model.primitives[i];
+      for (const TopoDS_Face& f : p.faces) of_[f.TShape().get()] = i;
+      for (const TopoDS_Edge& e : p.edges) of_[e.TShape().get()] = i;
+    }
+  }
+  std::vector<std::size_t> operator()(const TopoDS_Shape& face) const {
+    std::vector<std::size_t> out;
+    auto add = [&](const TopoDS_Shape& s) {
+      if (auto it = of_.find(s.TShape().get()); it != of_.end() &&
+          std::find(out.begin(), out.end(), it->second) == out.end())
+        out.push_back(it->second);
+    };
+    add(face);
+    for (TopExp_Explorer x(face, TopAbs_EDGE); x.More(); x.Next()) add(x.Current());
+    return out;
+  }
+
+ private:
+  std::map<const TopoDS_TShape*, std::size_t> of_;
 };
 
 /// check_mark(cover, shape) after embed_model(model, shape, ...), with `cover` a deep copy of the

@@ -18,8 +18,6 @@
 #include <TopExp.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 
-#include <algorithm>
-#include <map>
 #include <string>
 
 namespace knotmark::brep {
@@ -46,25 +44,7 @@ std::vector<FaceBlame> reread_topology_blame(const TopoDS_Shape& cover, const To
   TopExp::MapShapes(cover, TopAbs_FACE, f0);
   TopExp::MapShapes(marked, TopAbs_FACE, f1);
   TopExp::MapShapes(reread, TopAbs_FACE, f2);
-  // The primitives that change a face: its surface's, and its edges' curves'.
-  std::map<const TopoDS_TShape*, std::vector<std::size_t>> users;
-  for (std::size_t i = 0; i < model.primitives.size(); ++i) {
-    for (const TopoDS_Face& f : model.primitives[i].faces) users[f.TShape().get()].push_back(i);
-    for (const TopoDS_Edge& e : model.primitives[i].edges) users[e.TShape().get()].push_back(i);
-  }
-  auto primitives_of = [&](const TopoDS_Shape& face) {
-    std::vector<std::size_t> out;
-    auto add = [&](const TopoDS_Shape& s) {
-      if (auto it = users.find(s.TShape().get()); it != users.end())
-        for (std::size_t p : it->second)
-          if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
-    };
-    add(face);
-    TopTools_IndexedMapOfShape edges;
-    TopExp::MapShapes(face, TopAbs_EDGE, edges);
-    for (int i = 1; i <= edges.Extent(); ++i) add(edges(i));
-    return out;
-  };
+  const PrimitivesOfFaces primitives_of(model);
   const bool paired = f0.Extent() == f1.Extent() && f0.Extent() == f2.Extent();
   std::vector<FaceBlame> out;
   for (int k = 1; k <= f1.Extent(); ++k) {
