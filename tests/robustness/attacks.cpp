@@ -548,6 +548,27 @@ Result<void> unmark40(const AttackInput& in, const fs::path& out) { return unmar
 
 }  // namespace
 
+Result<void> write_instanced(const fs::path& part, const fs::path& out, int copies) {
+  auto shape = read_shape(part);
+  if (!shape) return Unexpected(shape.error());
+  return guarded("instanced", [&]() -> Result<void> {
+    Handle(TDocStd_Document) doc = new_document();
+    Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+    const TDF_Label label = tool->AddShape(*shape, false);
+    const TDF_Label assembly = tool->NewShape();
+    for (int i = 0; i < copies; ++i) {
+      gp_Trsf place;
+      if (i > 0) place.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(1.0 + i, 0.5 * i, 1.0)), 0.9 * i);
+      place.SetTranslationPart(gp_Vec(150.0 * i, -60.0 * i, 25.0 * i * i));
+      tool->AddComponent(assembly, label, TopLoc_Location(place));
+    }
+    tool->UpdateAssemblies();
+    auto r = write_document(doc, out, true);
+    doc->Close();
+    return r;
+  });
+}
+
 Result<std::string> renumber_text(const std::string& bytes, std::uint64_t seed) {
   auto file = step::scan(bytes);
   if (!file) return Unexpected(file.error());

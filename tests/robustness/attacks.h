@@ -39,6 +39,11 @@ const std::vector<Attack>& all_attacks();
 /// nullptr if unknown.
 const Attack* find_attack(const std::string& id);
 
+/// A generated assembly for the tests: the shape of `part` instanced `copies` times in a new XDE
+/// assembly, each copy under another rotation and translation (one shared part, located
+/// components), written with 17 digits. Errors: as the attacks.
+Result<void> write_instanced(const fs::path& part, const fs::path& out, int copies);
+
 // Text transforms, exposed for the unit tests.
 
 /// Every `#N` (ids and references, outside strings and comments) replaced by map(N).

@@ -36,6 +36,12 @@ struct PrimitiveRecord {
   /// The mean of the vertex points of the faces or edges on this primitive (in the part's frame):
   /// tells apart primitives whose nets are identical (e.g. the iso curves of two faces on one surface).
   std::array<double, 3> anchor{};
+  /// Where the primitive's occurrences sit in the model, for an assembly (the model places its
+  /// faces or edges with at least two different locations): one row-major 3×4 affine map
+  /// (linear part | translation) per distinct location, from the part's frame (that of
+  /// sample_poles and anchor) to the model's. Empty for a single part, and in records written
+  /// before it existed; then matching works in the part's frame only.
+  std::vector<std::array<double, 12>> instances;
 };
 
 enum class SlotKind : std::uint8_t { surface_u, surface_v, curve };

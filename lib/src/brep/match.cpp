@@ -33,7 +33,7 @@ constexpr std::size_t min_registration_inliers = 3;
 /// how many registration rounds (an assembly flattened by IGES moves each instance separately).
 constexpr std::size_t seed_primitives = 32;
 constexpr std::size_t seed_candidates = 12;
-constexpr int registration_rounds = 8;
+constexpr int registration_rounds_max = 8;
 constexpr std::size_t max_registration_candidates = 16;
 /// The largest fit residual accepted, as a fraction of one bin of the offset code: a residual of
 /// 1/16 bin leaves the offset, hence the symbol, decided by its bin; the code corrects the few
@@ -113,18 +113,23 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
     const PrimitiveRecord& r = record.primitives[p];
     struct Candidate {
       std::size_t net;
-      unsigned bits;
+      std::vector<std::uint8_t> bits;  ///< every orientation within tol, the nearest first
       double anchor_d, sample_d;
     };
     std::optional<Candidate> best, runner_up;
     for (std::size_t i = 0; i < suspect.size(); ++i) {
       if (used[i] || !same_structure(r, suspect.nets, i)) continue;
-      std::optional<Candidate> c;
+      // A net symmetric in its eight samples (a square patch) fits in several orientations, and
+      // noise decides which is nearest: all go to the reading, which prefers the cover's own.
+      std::vector<std::pair<double, std::uint8_t>> fits;
       for (unsigned k = 0; k < moved[i].size(); ++k) {
         const double d = max_distance(moved[i][k], r.sample_poles);
-        if (d <= tol && (!c || d < c->sample_d)) c = Candidate{i, symmetry_bits(r.kind, k), 0.0, d};
+        if (d <= tol) fits.emplace_back(d, std::uint8_t(symmetry_bits(r.kind, k)));
       }
-      if (!c) continue;
+      if (fits.empty()) continue;
+      std::sort(fits.begin(), fits.end());
+      std::optional<Candidate> c = Candidate{i, {}, 0.0, fits.front().first};
+      for (const auto& f : fits) c->bits.push_back(f.second);
       c->anchor_d = distance(anchors[i], r.anchor);
       auto better = [](const Candidate& a, const Candidate& b) {
         return a.anchor_d < b.anchor_d || (a.anchor_d == b.anchor_d && a.sample_d < b.sample_d);
@@ -139,7 +144,7 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
     if (!best) continue;
     if (runner_up && runner_up->anchor_d - best->anchor_d <= tol) continue;  // ambiguous
     used[best->net] = true;
-    out[p] = Match{best->net, {std::uint8_t(best->bits)}, false};
+    out[p] = Match{best->net, best->bits, false};
     ++matched;
   }
   return matched;
@@ -268,6 +273,101 @@ std::vector<Similarity> register_suspect(const CoverRecord& record, const Suspec
   return out_t;
 }
 
+/// Registration rounds over the unmatched primitives of `record`: each round registers the
+/// suspect (register_suspect), keeps the registrations under which the most primitives pair by
+/// their sample poles, and pairs them. Round 0's equally good registrations are the caller's to
+/// choose (`choice`, their number in `*choices`, the chosen one in `*registration`). Returns
+/// whether round 0 registered the suspect.
+bool registration_rounds(const CoverRecord& record, const SuspectNets& suspect, double tol, std::vector<bool>& used,
+                         std::vector<std::optional<Match>>& out, std::size_t choice, std::size_t* choices,
+                         std::optional<Similarity>* registration) {
+  auto unmatched = [&] { return std::size_t(std::count(out.begin(), out.end(), std::nullopt)); };
+  bool registered = false;
+  for (int round = 0; round < registration_rounds_max && unmatched() >= min_registration_inliers; ++round) {
+    std::vector<Similarity> candidates = register_suspect(record, suspect, used, out);
+    if (candidates.empty()) break;
+    // Anchors agree under every symmetry of a symmetric part, control nets not always: keep the
+    // registrations under which the most primitives pair by their sample poles.
+    if (candidates.size() > max_registration_candidates) candidates.resize(max_registration_candidates);
+    std::vector<std::size_t> pairs(candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      std::vector<bool> trial_used = used;
+      std::vector<std::optional<Match>> trial_out = out;
+      pairs[c] = tolerant_pass(record, suspect, candidates[c].inverse(), tol, trial_used, trial_out);
+    }
+    const std::size_t most = *std::max_element(pairs.begin(), pairs.end());
+    if (most == 0) break;
+    std::vector<Similarity> best;
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      if (pairs[c] == most) best.push_back(candidates[c]);
+    const std::size_t pick = round == 0 ? std::min(choice, best.size() - 1) : 0;
+    if (round == 0 && choices != nullptr) *choices = best.size();
+    if (round == 0 && registration != nullptr) *registration = best[pick];
+    registered = true;
+    tolerant_pass(record, suspect, best[pick].inverse(), tol, used, out);
+  }
+  return registered;
+}
+
+Point3 placed(const std::array<double, 12>& m, const Point3& x) {
+  Point3 y{};
+  for (std::size_t r = 0; r < 3; ++r) y[r] = m[4 * r] * x[0] + m[4 * r + 1] * x[1] + m[4 * r + 2] * x[2] + m[4 * r + 3];
+  return y;
+}
+
+/// The suspect's nets once per location of their faces or edges, in the model's frame: a copy
+/// moved by a similarity may keep its assembly structure (BRepBuilderAPI_Transform then changes
+/// each instance's net by L⁻¹·T·L and keeps L) or bake it (IGES, or a writer that flattens).
+struct SuspectOccurrences {
+  StegoNets nets;  ///< handles repeated per location, anchors placed; surfaces first, as StegoNets
+  std::vector<std::vector<std::vector<Point3>>> samples;
+  std::vector<std::size_t> net;  ///< occurrence -> index into the suspect's nets
+};
+SuspectOccurrences suspect_occurrences(const SuspectNets& suspect) {
+  constexpr std::array<double, 12> identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  const StegoNets& nets = suspect.nets;
+  SuspectOccurrences o;
+  for (std::size_t i = 0; i < suspect.size(); ++i) {
+    const bool listed = i < nets.placements.size() && !nets.placements[i].empty();
+    for (const auto& m : listed ? nets.placements[i] : std::vector<std::array<double, 12>>{identity}) {
+      if (suspect.is_surface(i)) o.nets.surfaces.push_back(nets.surfaces[i]);
+      else o.nets.curves.push_back(nets.curves[i - nets.surfaces.size()]);
+      o.nets.anchors.push_back(placed(m, nets.anchors[i]));
+      o.samples.emplace_back();
+      for (const auto& set : suspect.samples[i]) {
+        o.samples.back().emplace_back();
+        for (const Point3& q : set) o.samples.back().back().push_back(placed(m, q));
+      }
+      o.net.push_back(i);
+    }
+  }
+  return o;
+}
+
+/// The unmatched primitives of an assembly's record once per occurrence, placed in the model's
+/// frame (sample poles and anchor moved by the occurrence's location), with the primitive each
+/// stands for. A suspect moved as a whole by T has occurrence i of a primitive at T · L_i.
+struct Occurrences {
+  CoverRecord record;
+  std::vector<std::size_t> primitive;
+};
+Occurrences occurrences_of(const CoverRecord& record, const std::vector<std::optional<Match>>& out) {
+  Occurrences o;
+  o.record.model_size = record.model_size;
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
+    if (out[p]) continue;
+    for (const auto& m : record.primitives[p].instances) {
+      PrimitiveRecord r = record.primitives[p];
+      r.instances.clear();
+      for (Point3& q : r.sample_poles) q = placed(m, q);
+      r.anchor = placed(m, r.anchor);
+      o.record.primitives.push_back(std::move(r));
+      o.primitive.push_back(p);
+    }
+  }
+  return o;
+}
+
 }  // namespace
 
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice,
@@ -300,34 +400,36 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
       out[p] = Match{*best, prints[*best].orientations, true};
     }
   }
-  auto unmatched = [&] { return std::size_t(std::count(out.begin(), out.end(), std::nullopt)); };
-  if (unmatched() == 0) return out;
+  if (std::count(out.begin(), out.end(), std::nullopt) == 0) return out;
   const SuspectNets suspect = suspect_of(nets);
   const double tol = match_tolerance_rel * (record.model_size > 0 ? record.model_size : 1.0);
   tolerant_pass(record, suspect, Similarity{}, tol, used, out);
-  for (int round = 0; round < registration_rounds && unmatched() >= min_registration_inliers; ++round) {
-    std::vector<Similarity> candidates = register_suspect(record, suspect, used, out);
-    if (candidates.empty()) break;
-    // Anchors agree under every symmetry of a symmetric part, control nets not always: keep the
-    // registrations under which the most primitives pair by their sample poles.
-    if (candidates.size() > max_registration_candidates) candidates.resize(max_registration_candidates);
-    std::vector<std::size_t> pairs(candidates.size());
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      std::vector<bool> trial_used = used;
-      std::vector<std::optional<Match>> trial_out = out;
-      pairs[c] = tolerant_pass(record, suspect, candidates[c].inverse(), tol, trial_used, trial_out);
+  bool registered = false;
+  // An assembly first in the model's frame: one registration of the whole model pairs every
+  // instance of a shared primitive, and the instances are told apart by where they sit.
+  if (std::any_of(record.primitives.begin(), record.primitives.end(),
+                  [](const PrimitiveRecord& r) { return !r.instances.empty(); })) {
+    const Occurrences world = occurrences_of(record, out);
+    const SuspectOccurrences placed = suspect_occurrences(suspect);
+    const SuspectNets world_suspect{placed.nets, placed.samples};
+    std::vector<bool> world_used(placed.net.size());
+    for (std::size_t w = 0; w < placed.net.size(); ++w) world_used[w] = used[placed.net[w]];
+    std::vector<std::optional<Match>> world_out(world.record.primitives.size());
+    tolerant_pass(world.record, world_suspect, Similarity{}, tol, world_used, world_out);  // baked in place (IGES)
+    std::optional<Similarity> world_t;
+    registered = registration_rounds(world.record, world_suspect, tol, world_used, world_out, choice, choices, &world_t);
+    if (registration != nullptr) *registration = world_t;
+    for (std::size_t w = 0; w < world_out.size(); ++w) {
+      if (!world_out[w]) continue;
+      Match m = std::move(*world_out[w]);
+      m.stego_index = placed.net[m.stego_index];
+      used[m.stego_index] = true;
+      if (!out[world.primitive[w]]) out[world.primitive[w]] = std::move(m);
     }
-    const std::size_t most = *std::max_element(pairs.begin(), pairs.end());
-    if (most == 0) break;
-    std::vector<Similarity> best;
-    for (std::size_t c = 0; c < candidates.size(); ++c)
-      if (pairs[c] == most) best.push_back(candidates[c]);
-    // The first round's equally good registrations are the caller's to choose (see model.h).
-    const std::size_t pick = round == 0 ? std::min(choice, best.size() - 1) : 0;
-    if (round == 0 && choices != nullptr) *choices = best.size();
-    if (round == 0 && registration != nullptr) *registration = best[pick];
-    tolerant_pass(record, suspect, best[pick].inverse(), tol, used, out);
   }
+  // What is still unmatched (a part moved on its own, a record without instances): per part.
+  registration_rounds(record, suspect, tol, used, out, registered ? 0 : choice, registered ? nullptr : choices,
+                      registered ? nullptr : registration);
   return out;
 }
 

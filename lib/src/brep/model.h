@@ -46,6 +46,11 @@ Handle(Geom2d_Curve) unwrap(Handle(Geom2d_Curve) c);
 /// Fails with invalid_argument on a null shape. Throws Standard_Failure (callers are guarded).
 Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code = {});
 
+/// Fills PrimitiveRecord::instances of `model`'s record (parallel to model.primitives) with the
+/// distinct locations under which `shape` places each primitive's faces or edges, when there are
+/// at least two different locations in all (an assembly); leaves them empty otherwise.
+void record_instances(const TopoDS_Shape& shape, Model& model);
+
 /// The model size rule: the diagonal of the exact geometric bounding box (no triangulation,
 /// no tolerances), so that it is the same for a cover and its re-read.
 double model_size(const TopoDS_Shape& shape);
@@ -114,6 +119,9 @@ struct StegoNets {
   std::vector<Handle(Geom_BSplineSurface)> surfaces;
   std::vector<Handle(Geom_BSplineCurve)> curves;
   std::vector<std::array<double, 3>> anchors;  ///< surfaces then curves, as PrimitiveRecord::anchor
+  /// Surfaces then curves: the distinct locations of the net's faces or edges in the shape (as
+  /// PrimitiveRecord::instances), for matching an assembly in the model's frame.
+  std::vector<std::vector<std::array<double, 12>>> placements;
 };
 /// PrimitiveRecord::anchor of a set of unlocated faces or edges.
 std::array<double, 3> anchor_of(const std::vector<TopoDS_Shape>& shapes);
@@ -123,7 +131,10 @@ StegoNets all_nets(const TopoDS_Shape& shape);
 /// equally good registrations (`*choices` of them, 1 if none was needed), and `choice` selects
 /// one, best guess first: only the mark's MAC can tell which is right. `registration`, when
 /// given, receives the chosen first-round registration (cover frame → suspect frame), or nullopt
-/// when the nets paired without one.
+/// when the nets paired without one. For an assembly (PrimitiveRecord::instances filled), the
+/// suspect is registered first in the model's frame, each occurrence of a primitive expected at
+/// T · L_i, and the registration is then that of the model's frame; a primitive matches the first
+/// of its occurrences found (the mark is the same in every copy).
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice = 0,
                                         std::size_t* choices = nullptr,
                                         std::optional<Similarity>* registration = nullptr);

@@ -443,6 +443,47 @@ std::array<double, 3> anchor_of(const std::vector<TopoDS_Shape>& shapes) {
   return sum;
 }
 
+namespace {
+
+using Placement = std::array<double, 12>;
+
+Placement placement_of(const TopLoc_Location& loc) {
+  const gp_Trsf t = loc.Transformation();
+  Placement m{};
+  for (int r = 1; r <= 3; ++r)
+    for (int c = 1; c <= 4; ++c) m[std::size_t((r - 1) * 4 + c - 1)] = t.Value(r, c);
+  return m;
+}
+
+}  // namespace
+
+void record_instances(const TopoDS_Shape& shape, Model& model) {
+  std::map<const TopoDS_TShape*, std::size_t> owner;  // face or edge TShape -> primitive
+  for (std::size_t i = 0; i < model.primitives.size(); ++i) {
+    for (const TopoDS_Face& f : model.primitives[i].faces) owner.emplace(f.TShape().get(), i);
+    for (const TopoDS_Edge& e : model.primitives[i].edges) owner.emplace(e.TShape().get(), i);
+  }
+  std::vector<std::vector<Placement>> instances(model.primitives.size());
+  std::vector<Placement> distinct;
+  auto add = [&](const TopoDS_Shape& located) {
+    auto it = owner.find(located.TShape().get());
+    if (it == owner.end()) return;
+    const Placement m = placement_of(located.Location());
+    auto& list = instances[it->second];
+    if (std::find(list.begin(), list.end(), m) == list.end()) list.push_back(m);
+    if (distinct.size() < 2 && std::find(distinct.begin(), distinct.end(), m) == distinct.end()) distinct.push_back(m);
+  };
+  // TopExp::MapShapes keeps every located occurrence (same TShape, other location) apart.
+  TopTools_IndexedMapOfShape faces, edges;
+  TopExp::MapShapes(shape, TopAbs_FACE, faces);
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  for (int i = 1; i <= faces.Extent(); ++i)
+    add(faces(i));
+  for (int i = 1; i <= edges.Extent(); ++i) add(edges(i));
+  if (distinct.size() < 2) return;  // a single part: its frame is the model's, up to one location
+  for (std::size_t i = 0; i < instances.size(); ++i) model.survey.record.primitives[i].instances = std::move(instances[i]);
+}
+
 StegoNets all_nets(const TopoDS_Shape& shape) {
   StegoNets nets;
   std::map<const Standard_Transient*, std::size_t> surface_at, curve_at;
@@ -451,6 +492,14 @@ StegoNets all_nets(const TopoDS_Shape& shape) {
   TopTools_IndexedMapOfShape faces, edges;
   TopExp::MapShapes(shape, TopAbs_FACE, faces);
   TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  std::map<const TopoDS_TShape*, std::vector<Placement>> placed_at;  // located occurrences
+  auto note_placement = [&](const TopoDS_Shape& located) {
+    auto& list = placed_at[located.TShape().get()];
+    const Placement m = placement_of(located.Location());
+    if (std::find(list.begin(), list.end(), m) == list.end()) list.push_back(m);
+  };
+  for (int i = 1; i <= faces.Extent(); ++i) note_placement(faces(i));
+  for (int i = 1; i <= edges.Extent(); ++i) note_placement(edges(i));
   for (int i = 1; i <= faces.Extent(); ++i) {
     const TopoDS_Face f = TopoDS::Face(faces(i).Located(TopLoc_Location()));
     if (!seen_shape.emplace(f.TShape().get(), true).second) continue;
@@ -478,6 +527,14 @@ StegoNets all_nets(const TopoDS_Shape& shape) {
   }
   for (const auto& o : surface_owners) nets.anchors.push_back(anchor_of(o));
   for (const auto& o : curve_owners) nets.anchors.push_back(anchor_of(o));
+  for (const auto* owners : {&surface_owners, &curve_owners})
+    for (const auto& o : *owners) {
+      std::vector<Placement> all;
+      for (const TopoDS_Shape& s : o)
+        for (const Placement& m : placed_at[s.TShape().get()])
+          if (std::find(all.begin(), all.end(), m) == all.end()) all.push_back(m);
+      nets.placements.push_back(std::move(all));
+    }
   return nets;
 }
 
@@ -822,6 +879,7 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
   }
 
   for (const Primitive& p : model.primitives) sv.record.primitives.push_back(record_of(p, size));
+  record_instances(shape, model);
   return model;
 }
 

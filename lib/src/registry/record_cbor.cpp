@@ -85,21 +85,25 @@ std::vector<std::uint8_t> serialize(const CoverRecord& record) {
   for (const PrimitiveRecord& p : record.primitives) {
     json poles = json::array();
     for (const auto& pole : p.sample_poles) poles.push_back({pole[0], pole[1], pole[2]});
-    primitives.push_back({{"f", json::binary(std::vector<std::uint8_t>(p.fingerprint.begin(), p.fingerprint.end()))},
-                          {"t", static_cast<int>(p.kind)},
-                          {"o", p.orientation},
-                          {"u", to_json(p.u)},
-                          {"v", to_json(p.v)},
-                          {"wr", p.weights.rows},
-                          {"wc", p.weights.cols},
-                          {"w", p.weights.w},
-                          {"s", poles},
-                          // Optional (records written before them read as zero / false): the anchor
-                          // tells identical nets apart and registers a moved suspect; the repeated
-                          // rows set the pole counts a re-read net is compared with.
-                          {"a", {p.anchor[0], p.anchor[1], p.anchor[2]}},
-                          {"ru", p.repeated_u},
-                          {"rv", p.repeated_v}});
+    json primitive = {{"f", json::binary(std::vector<std::uint8_t>(p.fingerprint.begin(), p.fingerprint.end()))},
+                     {"t", static_cast<int>(p.kind)},
+                     {"o", p.orientation},
+                     {"u", to_json(p.u)},
+                     {"v", to_json(p.v)},
+                     {"wr", p.weights.rows},
+                     {"wc", p.weights.cols},
+                     {"w", p.weights.w},
+                     {"s", poles},
+                     // Optional (records written before them read as zero / false): the anchor
+                     // tells identical nets apart and registers a moved suspect; the repeated
+                     // rows set the pole counts a re-read net is compared with.
+                     {"a", {p.anchor[0], p.anchor[1], p.anchor[2]}},
+                     {"ru", p.repeated_u},
+                     {"rv", p.repeated_v}};
+    // Optional, only for an assembly (no format change: older readers ignore it, older records
+    // read as a single part): the locations of the primitive's occurrences.
+    if (!p.instances.empty()) primitive["l"] = p.instances;
+    primitives.push_back(std::move(primitive));
   }
   json slots = json::array();
   for (const SlotRecord& s : record.slots) slots.push_back({static_cast<int>(s.kind), s.primitive});
@@ -141,6 +145,7 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
       if (j.contains("a")) p.anchor = j.at("a").get<std::array<double, 3>>();
       if (j.contains("ru")) p.repeated_u = j.at("ru").get<bool>();
       if (j.contains("rv")) p.repeated_v = j.at("rv").get<bool>();
+      if (j.contains("l")) p.instances = j.at("l").get<std::vector<std::array<double, 12>>>();
       record.primitives.push_back(std::move(p));
     }
     for (const json& u : doc.at("unmarked")) {
