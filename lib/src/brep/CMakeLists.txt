@@ -2,6 +2,7 @@
 target_sources(knotmark_knotmark PRIVATE
   occt_guard.cpp
   primitives.cpp
+  parallel.cpp
   fingerprint.cpp
   nurbs_convert.cpp
   embed.cpp

@@ -40,6 +40,7 @@
 #include "brep/embed_model.h"
 #include "brep/model.h"
 #include "brep/occt_guard.h"
+#include "brep/parallel.h"
 #include "brep/quadrature.h"
 
 namespace knotmark {
@@ -566,7 +567,8 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
         for (std::size_t k : which) out.push_back(sum(groups[k], eps));
         return out;
       };
-      auto stego_side = std::async(std::launch::async, [&] { return side(g1); });
+      const brep::Helpers helper(1);  // none when KNOTMARK_THREADS=1 or no core is idle (parallel.h)
+      auto stego_side = std::async(helper.count() ? std::launch::async : std::launch::deferred, [&] { return side(g1); });
       Integrals cover_side = side(g0);
       return std::pair{std::move(cover_side), stego_side.get()};
     };

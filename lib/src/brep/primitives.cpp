@@ -44,6 +44,7 @@
 
 #include "brep/model.h"
 #include "brep/occt_guard.h"
+#include "brep/parallel.h"
 
 namespace knotmark::brep {
 
@@ -290,46 +291,6 @@ Key edge_key(const TopoDS_Edge& e, const gp_Pnt& model_centre, double size) {
   const gp_Pnt c = props.CentreOfMass();
   const double lq = size * order_quantum_rel;
   return {-q(props.Mass(), lq), q(c.Distance(model_centre), lq), q(c.X(), lq), q(c.Y(), lq), q(c.Z(), lq), 0};
-}
-
-/// Helper threads worth starting: the cores that the last minute's load average leaves idle.
-/// On a busy machine (or under `knotmark batch`, whose workers are processes) a second thread only
-/// shares the same time slice and costs a few per cent in contention (measured: load 6–9 on two
-/// cores, 4 % more CPU and no gain); the results are the same either way.
-std::size_t idle_cores() {
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  double load = 0;
-  if (::getloadavg(&load, 1) != 1) return 0;
-  const double idle = double(cores) - load;
-  return idle >= 1.0 ? std::size_t(idle) : 0;
-}
-
-/// Runs task(i) for every i in [0, n), each index once, on the caller's thread and up to one
-/// helper per idle core; the first exception (Standard_Failure included) is rethrown here after
-/// all stopped. The tasks only read the shape: OCCT 7.6 keeps evaluation caches in the adaptors
-/// each task builds, not in the shared geometry, and counts handle references atomically.
-void run_parallel(std::size_t n, const std::function<void(std::size_t)>& task) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr first_error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (std::size_t i; !failed && (i = next++) < n;) {
-      try {
-        task(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!first_error) first_error = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  const std::size_t helpers = n > 1 ? std::min(idle_cores(), n - 1) : 0;
-  std::vector<std::thread> threads;
-  for (std::size_t t = 0; t < helpers; ++t) threads.emplace_back(work);
-  work();
-  for (std::thread& t : threads) t.join();
-  if (first_error) std::rethrow_exception(first_error);
 }
 
 /// Indices 0..n-1 sorted by key, ties by index (exploration order; see docs/brep.md).

@@ -21,6 +21,8 @@
 #include <XSControl_TransferReader.hxx>
 #include <XSControl_WorkSession.hxx>
 
+#include <boost/iostreams/device/array.hpp>
+#include <boost/iostreams/stream.hpp>
 #include <dlfcn.h>
 #include <unistd.h>
 
@@ -148,6 +150,28 @@ Result<void> init_occt() {
   });
 }
 
+namespace {
+
+/// What read_step does after the reader loaded the text: file information, the transfer of every
+/// root (with the reader's shape healing) and the entity maps. `name` names the text in errors.
+Result<ReadModel> transfer(STEPControl_Reader& reader, const std::string& name) {
+  ReadModel out;
+  out.info = file_info(reader);
+  out.info.roots = reader.NbRootsForTransfer();
+  if (out.info.roots == 0 || reader.TransferRoots() == 0 || reader.NbShapes() == 0)
+    return fail(Errc::no_shape, name + ": the file holds no transferable shape");
+  out.shape = reader.OneShape();
+  if (out.shape.IsNull()) return fail(Errc::no_shape, name + ": the file holds no shape");
+  map_entities(reader, out);
+  return out;
+}
+
+Result<ReadModel> unreadable(const std::string& name) {
+  return fail(Errc::parse_error, name + ": OCCT cannot read this file as STEP");
+}
+
+}  // namespace
+
 Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
@@ -160,45 +184,53 @@ Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
   if (auto ok = init_occt(); !ok) return Unexpected(ok.error());
 
   return occt::guarded("reading STEP", [&]() -> Result<ReadModel> {
+    const std::string name = path.string();
+    if (!xde) {
+      STEPControl_Reader reader;
+      if (reader.ReadFile(name.c_str()) != IFSelect_RetDone) return unreadable(name);
+      return transfer(reader, name);
+    }
     ReadModel out;
     Result<void> header;
-    // What both readers do after ReadFile (file information, a root to transfer) and after
-    // the transfer (the entity maps).
+    // What the plain reader's transfer() does, split around the XDE transfer.
     auto after_read = [&](STEPControl_Reader& reader) {
       out.info = file_info(reader);
       out.info.roots = reader.NbRootsForTransfer();
-      if (out.info.roots == 0) header = fail(Errc::no_shape, path.string() + ": the file holds no transferable shape");
+      if (out.info.roots == 0) header = fail(Errc::no_shape, name + ": the file holds no transferable shape");
       return bool(header);
     };
-    const auto unreadable = [&] { return fail(Errc::parse_error, path.string() + ": OCCT cannot read this file as STEP"); };
-    if (xde) {
-      const XdeModule& module = xde_module();
-      if (!module.read) return fail(Errc::internal, module.error);
-      const std::string name = path.string();
-      XdeReadCall call;
-      call.path = name.c_str();
-      call.after_read = after_read;
-      call.after_transfer = [&](STEPControl_Reader& reader) { map_entities(reader, out); };
-      module.read(call);
-      switch (call.status) {
-        case XdeReadCall::Status::unreadable: return unreadable();
-        case XdeReadCall::Status::stopped: return Unexpected(header.error());
-        case XdeReadCall::Status::no_shape: return fail(Errc::no_shape, path.string() + ": the file holds no shape");
-        case XdeReadCall::Status::ok: break;
-      }
-      out.shape = call.shape;
-      out.document = call.document;
-      return out;
+    const XdeModule& module = xde_module();
+    if (!module.read) return fail(Errc::internal, module.error);
+    XdeReadCall call;
+    call.path = name.c_str();
+    call.after_read = after_read;
+    call.after_transfer = [&](STEPControl_Reader& reader) { map_entities(reader, out); };
+    module.read(call);
+    switch (call.status) {
+      case XdeReadCall::Status::unreadable: return unreadable(name);
+      case XdeReadCall::Status::stopped: return Unexpected(header.error());
+      case XdeReadCall::Status::no_shape: return fail(Errc::no_shape, name + ": the file holds no shape");
+      case XdeReadCall::Status::ok: break;
     }
-    STEPControl_Reader reader;
-    if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) return unreadable();
-    if (!after_read(reader)) return Unexpected(header.error());
-    if (reader.TransferRoots() == 0 || reader.NbShapes() == 0)
-      return fail(Errc::no_shape, path.string() + ": the file holds no transferable shape");
-    out.shape = reader.OneShape();
-    if (out.shape.IsNull()) return fail(Errc::no_shape, path.string() + ": the file holds no shape");
-    map_entities(reader, out);
+    out.shape = call.shape;
+    out.document = call.document;
     return out;
+  });
+}
+
+Result<ReadModel> read_step_text(std::string_view text, const std::string& name) {
+  if (text.empty()) return fail(Errc::parse_error, name + ": empty file");
+  if (auto ok = init_occt(); !ok) return Unexpected(ok.error());
+  return occt::guarded("reading STEP", [&]() -> Result<ReadModel> {
+    // XSControl_Reader::ReadStream and ReadFile differ only in where StepFile_Read takes its
+    // std::istream from (OCCT 7.6 StepSelect_WorkLibrary, StepFile_Read.cxx: ReadFile opens an
+    // std::ifstream on the path, in binary mode); the parser, the model, InitTransferReader and
+    // the transfer below are the same. The stream reads the caller's bytes in place (Boost's
+    // array device; std::ispanstream is C++23).
+    boost::iostreams::stream<boost::iostreams::array_source> in(text.data(), text.size());
+    STEPControl_Reader reader;
+    if (reader.ReadStream(name.c_str(), in) != IFSelect_RetDone) return unreadable(name);
+    return transfer(reader, name);
   });
 }
 

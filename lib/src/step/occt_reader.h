@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "knotmark/result.h"
 
@@ -49,6 +50,11 @@ Result<void> init_occt();
 /// Errors: io_error (missing, unreadable, a directory), parse_error (OCCT refuses the file),
 /// no_shape (nothing transferable), internal.
 Result<ReadModel> read_step(const std::filesystem::path& path, bool xde = false);
+
+/// OCCT's plain read (no XDE) of STEP text held in memory: the same parser, transfer and shape
+/// healing as read_step of a file holding these bytes (XSControl_Reader::ReadStream), without a
+/// scratch file. `name` names the text in error messages. Errors as read_step.
+Result<ReadModel> read_step_text(std::string_view text, const std::string& name);
 
 /// Writes `model.document` through XDE with 17-digit reals (DESIGN rule 6) and returns the bytes.
 /// Errors: internal.

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -29,6 +30,7 @@
 #include "brep/face_print.h"
 #include "brep/heal_check.h"
 #include "brep/model.h"
+#include "brep/parallel.h"
 #include "brep/occt_guard.h"
 #include "knotmark/brep.h"
 #include "knotmark/knotmark.h"
@@ -386,15 +388,6 @@ std::optional<brep::Model> carried_over(const brep::Model& model, const TopoDS_S
   return out;
 }
 
-/// OCCT's plain read of `bytes`, through a scratch file at `scratch` (removed after).
-Result<step::ReadModel> read_bytes(const std::string& bytes, const fs::path& scratch) {
-  if (auto ok = step::write_file_atomically(scratch, bytes); !ok) return Unexpected(ok.error());
-  auto model = step::read_step(scratch);
-  std::error_code ec;
-  fs::remove(scratch, ec);
-  return model;
-}
-
 /// Area and volume drift is accepted up to 1e-10 (issue 3), or up to twice what the adaptive
 /// integrator itself wanders on the cover between two requested precisions: on some trimmed
 /// B-spline faces OCCT's integrator cannot resolve 1e-10, while the pointwise deviations (by
@@ -450,6 +443,82 @@ Exactness exactness_of(const MarkCheck& c) {
           c.area_drift_rel, c.volume_drift_rel, accepted(c), c.summary()};
 }
 
+/// The marked text of an attempt and OCCT's plain read of it: what a user's read of the
+/// published file gives (the same parser, transfer and healing as a read of the file).
+struct Probed {
+  Spliced spliced;
+  step::ReadModel reread;
+};
+
+Result<Probed> splice_and_reread(const Loaded& l, const Marking& marking, const EmbedReport& report, const std::string& name) {
+  auto spliced = splice(l, marking, report);
+  if (!spliced) return Unexpected(spliced.error());
+  auto reread = step::read_step_text(spliced->bytes, name);
+  if (!reread) return Unexpected(reread.error());
+  return Probed{std::move(*spliced), std::move(*reread)};
+}
+
+/// What one marking attempt leaves for the next, or for the output.
+struct Attempt {
+  std::optional<TopoDS_Shape> spare;  ///< an unmarked copy of the shape (the check's cover)
+  std::vector<brep::FaceBlame> blame;  ///< the faces of the figure that failed
+  std::optional<MarkCheck> check;      ///< set once the check ran
+  std::optional<Probed> probed;        ///< the output and its re-read, when the attempt passed
+};
+
+/// One marking attempt: embed_model on `l.read.shape`, the exactness check against a copy taken
+/// before, and (splice mode) the splice and OCCT's read of its text, whose topology must be the
+/// cover's (issue 5: OCCT's healing can read a marked face into another topology than the
+/// cover's, from the file's data before healing that memory no longer holds, heal_check.h).
+/// The outcome is decided in that order whatever runs when: a failed check wins over anything
+/// the re-read finds. OCCT exceptions propagate (the caller guards).
+Result<EmbedReport> mark_once(Loaded& l, const Marking& marking, const MarkOptions& options, const fs::path& out,
+                              Attempt& at) {
+  // The cover of the check, which only reads it: unmarked, it is also the next attempt's shape.
+  auto cover_shape = deep_copy(l.read.shape);
+  if (!cover_shape) return Unexpected(cover_shape.error());
+  at.spare = *cover_shape;
+  auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
+  if (!report) return Unexpected(report.error());
+  const bool reexport = options.mode == MarkOptions::Mode::reexport;
+  // The splice and its re-read need only the report, so on an idle core (brep::Helpers) they run
+  // beside the check; otherwise the deferred task runs after it, as it always did. Either way the
+  // results are the same and are looked at in the same order.
+  //
+  // Thread safety (DESIGN rule 8 forbids two STEP translations at once, not a translation beside
+  // geometry work): the re-read is the process's only translation while it runs (the cover's
+  // read is over; re-export, whose XDE transfer and writer share the read's document, stays
+  // sequential), and it builds its own shapes from its own text. The check reads the cover copy
+  // and the marked shape, which the translation never sees, and its OCCT parts (BRepCheck_Analyzer,
+  // BRepGProp, BRepLib_CheckCurveOnSurface, Extrema and GeomAPI projections, BinTools writing
+  // face signatures to memory) keep their state in their own objects: none of them reads or sets
+  // the translator's process-wide state (occt-7.6-facts.md section 7: Interface_Static,
+  // StepData_GlobalFactors, UnitsMethods, the Standard_Strtod pool, which only text-to-number
+  // parsing uses, and Message::DefaultMessenger, which only the translator and shape healing
+  // report to; checked in the OCCT 7.6 sources). Handles are counted atomically. The splice reads
+  // the load's text, the marking's record and the report's maps, which the check only reads too.
+  std::optional<brep::Helpers> helper;
+  std::future<Result<Probed>> probe;
+  if (!reexport) {
+    helper.emplace(1);
+    probe = std::async(helper->count() ? std::launch::async : std::launch::deferred,
+                       [&l, &marking, &out, maps = &*report] { return splice_and_reread(l, marking, *maps, out.string()); });
+  }
+  auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, report->maps, &at.blame);
+  if (!check) return Unexpected(check.error());
+  at.check = *check;
+  if (!accepted(*check)) return fail(Errc::internal, "the marked shape failed its exactness check: " + check->summary());
+  if (reexport) return report;
+  auto probed = probe.get();
+  if (!probed) return Unexpected(probed.error());
+  at.blame = brep::reread_topology_blame(*cover_shape, l.read.shape, probed->reread.shape, marking.model);
+  if (!at.blame.empty())
+    return fail(Errc::internal, "OCCT's read of the marked file heals " + std::to_string(at.blame.size()) +
+                                    " marked face(s) otherwise than the cover's: " + at.blame.front().why);
+  at.probed = std::move(*probed);
+  return report;
+}
+
 }  // namespace
 
 Result<std::string> file_hash(const fs::path& path) {
@@ -495,6 +564,11 @@ Result<Cover> read_cover(const fs::path& path, const MarkOptions& options) {
   return cover_of(*loaded, path);
 }
 
+namespace {
+/// A suspect from OCCT's read of a file and the hash of its bytes (Suspect::read without the read).
+Result<Suspect> suspect_of(step::ReadModel read, std::string hash);
+}  // namespace
+
 Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
                                 const SecretKey& key, const MarkOptions& given) {
   const MarkOptions options = normalised(given);
@@ -525,9 +599,8 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   Marking marking;
   auto marked = Result<EmbedReport>(fail(Errc::internal, "not marked"));
   std::optional<TopoDS_Shape> spare;  // an unmarked copy of the shape, for the next attempt
-  std::optional<Spliced> probed;  // the text of the last attempt, when its re-read was compared
+  std::optional<Probed> probed;  // the text of the last attempt and its re-read, when it passed
   for (int attempt = 0;; ++attempt) {
-    probed.reset();
     if (attempt > 0) {
       // The failed attempt changed the shape in place: continue on the unmarked copy taken before
       // it (the XDE document shares its geometry with the read shape: re-export reads again).
@@ -551,37 +624,14 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
       }
     }
     marking = marking_without(l, unmarked, *symbols);
-    std::vector<brep::FaceBlame> blame;
-    std::optional<MarkCheck> last_check;
+    Attempt at;
     spare.reset();
-    marked = occt::guarded("marking the shape", [&]() -> Result<EmbedReport> {
-      // The cover of the check, which only reads it: unmarked, it is also the next attempt's shape.
-      auto cover_shape = deep_copy(l.read.shape);
-      if (!cover_shape) return Unexpected(cover_shape.error());
-      spare = *cover_shape;
-      auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
-      if (!report) return Unexpected(report.error());
-      auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, report->maps, &blame);
-      if (!check) return Unexpected(check.error());
-      last_check = *check;
-      summary.check = exactness_of(*check);
-      if (!summary.check.passed)
-        return fail(Errc::internal, "the marked shape failed its exactness check: " + check->summary());
-      if (reexport) return report;
-      // OCCT's healing can read a marked face into another topology than the cover's, from
-      // the file's data before healing that memory no longer holds (heal_check.h): read the
-      // marked text as a user will, and blame the faces it heals otherwise.
-      auto spliced = splice(l, marking, *report);
-      if (!spliced) return Unexpected(spliced.error());
-      auto reread = read_bytes(spliced->bytes, out.parent_path() / (".knotmark-heal-" + std::to_string(::getpid()) + ".step"));
-      if (!reread) return Unexpected(reread.error());
-      blame = brep::reread_topology_blame(*cover_shape, l.read.shape, reread->shape, marking.model);
-      if (!blame.empty())
-        return fail(Errc::internal, "OCCT's read of the marked file heals " + std::to_string(blame.size()) +
-                                        " marked face(s) otherwise than the cover's: " + blame.front().why);
-      probed = std::move(*spliced);
-      return report;
-    });
+    marked = occt::guarded("marking the shape", [&] { return mark_once(l, marking, options, out, at); });
+    spare = std::move(at.spare);
+    if (at.check) summary.check = exactness_of(*at.check);
+    probed = std::move(at.probed);
+    const std::optional<MarkCheck>& last_check = at.check;
+    const std::vector<brep::FaceBlame>& blame = at.blame;
     if (marked || !last_check || blame.empty()) break;
     // Only the figures that failed are blamed: validity, else the drift beyond its allowance, or
     // the topology of the re-read (only probed after a passing check); a failure of another
@@ -615,14 +665,18 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   summary.robustness = less_erasures(summary.robustness, marking.slots_unmarked);
 
   Spliced written;
+  std::optional<step::ReadModel> reread;  // OCCT's read of `written`, when the probe made one
   if (reexport) {
     // The whole model written again through XDE; nothing textual to compare it with, so it is
     // always re-read before it is published.
     auto bytes = step::write_document(l.read, out.parent_path() / (".knotmark-xde-" + std::to_string(::getpid()) + ".step"));
     if (!bytes) return Unexpected(bytes.error());
     written.bytes = std::move(*bytes);
+  } else if (probed) {
+    written = std::move(probed->spliced);
+    reread = std::move(probed->reread);
   } else {
-    auto spliced = probed ? Result<Spliced>(std::move(*probed)) : splice(l, marking, *marked);
+    auto spliced = splice(l, marking, *marked);
     if (!spliced) return Unexpected(spliced.error());
     written = std::move(*spliced);
   }
@@ -633,12 +687,16 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   summary.output_hash = hex_hash(written.bytes);
 
   if (options.verify_reread || reexport) {
-    // Re-read what we are about to publish, before it is published.
-    const fs::path probe = out.parent_path() / (".knotmark-verify-" + std::to_string(::getpid()) + ".step");
-    if (auto ok = step::write_file_atomically(probe, written.bytes); !ok) return Unexpected(ok.error());
-    auto suspect = Suspect::read(probe);
+    // Extract from what we are about to publish, before it is published: from the probe's read
+    // of these very bytes when there is one (a second read would give the same model), else
+    // from a read of them.
+    if (!reread) {
+      auto read = step::read_step_text(written.bytes, out.string());
+      if (!read) return Unexpected(read.error());
+      reread = std::move(*read);
+    }
+    auto suspect = suspect_of(std::move(*reread), summary.output_hash);
     auto extraction = suspect ? extract(*suspect, summary.cover, key, options) : Result<Extraction>(Unexpected(suspect.error()));
-    fs::remove(probe, ec);
     if (!extraction || !std::equal(payload.begin(), payload.end(), extraction->decoded.payload.begin(),
                                    extraction->decoded.payload.end()))
       return fail(Errc::internal, "re-reading the marked file did not give the message back" +
@@ -666,6 +724,7 @@ const std::vector<std::int64_t>& Suspect::structure_keys() const noexcept { retu
 const std::string& Suspect::hash() const noexcept { return impl_->hash; }
 
 struct SuspectAccess {
+  static Result<Suspect> make(step::ReadModel read, std::string hash);
   static const TopoDS_Shape& shape(const Suspect& s) { return s.impl_->read.shape; }
   static const step::ReadModel& read(const Suspect& s) { return s.impl_->read; }
 };
@@ -675,10 +734,14 @@ Result<Suspect> Suspect::read(const fs::path& path) {
   if (!hash) return Unexpected(hash.error());
   auto read = step::read_step(path);
   if (!read) return Unexpected(read.error());
+  return SuspectAccess::make(std::move(*read), std::move(*hash));
+}
+
+Result<Suspect> SuspectAccess::make(step::ReadModel read, std::string hash) {
   return occt::guarded("reading the suspect", [&]() -> Result<Suspect> {
-    auto impl = std::make_unique<Impl>();
-    impl->hash = std::move(*hash);
-    impl->read = std::move(*read);
+    auto impl = std::make_unique<Suspect::Impl>();
+    impl->hash = std::move(hash);
+    impl->read = std::move(read);
     const brep::StegoNets nets = brep::all_nets(impl->read.shape);
     const double size = brep::model_size(impl->read.shape);
     for (const auto& s : nets.surfaces) impl->fingerprints.push_back(brep::print_surface(*s, size).fingerprint);
@@ -693,6 +756,10 @@ Result<Suspect> Suspect::read(const fs::path& path) {
     return Suspect(std::move(impl));
   });
 }
+
+namespace {
+Result<Suspect> suspect_of(step::ReadModel read, std::string hash) { return SuspectAccess::make(std::move(read), std::move(hash)); }
+}  // namespace
 
 namespace {
 
