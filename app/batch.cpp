@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -217,6 +218,10 @@ int run_batch(const BatchOptions& o) {
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
 
+  // With a worker per core (or more), each worker has its core: a helper thread inside a worker
+  // (README, KNOTMARK_THREADS) would only take time from another worker. An explicit
+  // KNOTMARK_THREADS of the caller is left as it is.
+  const bool one_core_each = o.jobs >= std::max(1u, std::thread::hardware_concurrency()) && !std::getenv("KNOTMARK_THREADS");
   const auto start = Clock::now();
   std::vector<std::pair<Job, Outcome>> results;
   std::map<pid_t, Running> running;
@@ -233,6 +238,7 @@ int run_batch(const BatchOptions& o) {
       if (pid < 0) return report_error({Errc::internal, "cannot start a worker process"}, o.mark.json);
       if (pid == 0) {
         ::close(fds[0]);
+        if (one_core_each) ::setenv("KNOTMARK_THREADS", "1", 1);
         const std::string line = encode(run_job(jobs[order[next]], o, *options, *key)) + "\n";
         [[maybe_unused]] auto written = ::write(fds[1], line.data(), line.size());
         ::_exit(0);
