@@ -493,10 +493,14 @@ Result<EmbedReport> mark_once(Loaded& l, const Marking& marking, const MarkOptio
   // BRepGProp, BRepLib_CheckCurveOnSurface, Extrema and GeomAPI projections, BinTools writing
   // face signatures to memory) keep their state in their own objects: none of them reads or sets
   // the translator's process-wide state (occt-7.6-facts.md section 7: Interface_Static,
-  // StepData_GlobalFactors, UnitsMethods, the Standard_Strtod pool, which only text-to-number
-  // parsing uses, and Message::DefaultMessenger, which only the translator and shape healing
-  // report to; checked in the OCCT 7.6 sources). Handles are counted atomically. The splice reads
-  // the load's text, the marking's record and the report's maps, which the check only reads too.
+  // StepData_GlobalFactors, UnitsMethods, the Standard_Strtod pool, Message::DefaultMessenger).
+  // Checked on the installed 7.6.3 toolkits with `nm -D --undefined-only`: TKMath, TKG2d, TKG3d,
+  // TKGeomBase, TKBRep (BinTools), TKGeomAlgo and TKTopAlgo import none of them except Strtod,
+  // called only by GeomTools::GetReal (text BRep reading) and TKernel's string-to-real helpers
+  // (TCollection_AsciiString::RealValue, Bnd_Box/gp_Trsf::InitFromJson), which the check never
+  // uses; the messenger is imported by TKShHealing and TKXSBase, which only the translator runs.
+  // Handles are counted atomically. The splice reads the load's text, the marking's record and
+  // the report's maps, which the check only reads too.
   std::optional<brep::Helpers> helper;
   std::future<Result<Probed>> probe;
   if (!reexport) {
