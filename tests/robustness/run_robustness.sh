@@ -4,7 +4,11 @@
 # two files at a time (one process per file), then docs/ROBUSTNESS.md.
 #   tests/robustness/run_robustness.sh [BUILD_DIR] [MAX_BYTES]
 # BUILD_DIR defaults to build/; MAX_BYTES (default 1500000) leaves out larger files, and the
-# driver drops any file whose embed takes longer than 30 s, to keep the run short on 2 cores.
+# driver drops any file whose embed takes longer than MAX_EMBED seconds (environment, default 30),
+# to keep the run short on 2 cores. WORK (environment) keeps the per-file result files in that
+# folder instead of a temporary one, so that an interrupted run can still be reported:
+#   build/tests/robustness/knotmark-robustness report --out docs/ROBUSTNESS.md \
+#     --analysis tests/robustness/analysis.md "$WORK"/result-*.tsv
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 build="${1:-$root/build}"
@@ -12,8 +16,15 @@ max_bytes="${2:-1500000}"
 corpus="$root/../shared/corpus/files"
 cli="$build/app/knotmark"
 driver="$build/tests/robustness/knotmark-robustness"
-work="$(mktemp -d "${TMPDIR:-/tmp}/knotmark-robustness.XXXXXX")"
-trap 'rm -rf "$work"' EXIT
+max_embed="${MAX_EMBED:-30}"
+if [ -n "${WORK:-}" ]; then
+  work="$WORK"
+  mkdir -p "$work"
+  rm -f "$work"/result-*.tsv
+else
+  work="$(mktemp -d "${TMPDIR:-/tmp}/knotmark-robustness.XXXXXX")"
+  trap 'rm -rf "$work"' EXIT
+fi
 [ -x "$cli" ] && [ -x "$driver" ] || { echo "build knotmark_cli and knotmark_robustness in $build first" >&2; exit 1; }
 [ -d "$corpus" ] || { echo "no corpus at $corpus" >&2; exit 1; }
 
@@ -36,11 +47,11 @@ done
 start=$(date +%s)
 while IFS=$'\t' read -r file other out; do
   printf '%s\0%s\0%s\0' "$file" "$other" "$out"
-done < "$jobs" | xargs -0 -n 3 -P 2 sh -c '"$0" run "$1" --other "$2" --out "$3" --work "$(dirname "$3")/w-$$" --max-embed 30' "$driver"
+done < "$jobs" | xargs -0 -n 3 -P 2 sh -c '"$0" run "$2" --other "$3" --out "$4" --work "$(dirname "$4")/w-$$" --max-embed "$1"' "$driver" "$max_embed"
 elapsed=$(( $(date +%s) - start ))
 results="$build/robustness-results.tsv"   # raw outcomes, one line per cover and attack
 cat "$work"/result-*.tsv > "$results"
 "$driver" report --out "$root/docs/ROBUSTNESS.md" --analysis "$root/tests/robustness/analysis.md" \
-  --command "tests/robustness/run_robustness.sh $(basename "$build") $max_bytes  (${elapsed} s wall, 2 processes)" \
+  --command "MAX_EMBED=$max_embed tests/robustness/run_robustness.sh $(basename "$build") $max_bytes  (${elapsed} s wall, 2 processes)" \
   "$results"
 echo "wrote $root/docs/ROBUSTNESS.md (${elapsed} s)" >&2
