@@ -228,6 +228,17 @@ TEST(RobustnessAssembly, SurvivesSimilarityOfAnInstancedPart) {
   ASSERT_TRUE(suspect) << suspect.error().message;
   EXPECT_FALSE(extract(*suspect, mark->cover, trial_key(2))) << "another key finds no mark";
   expect_no_valid_mark(run_control(*mark, "unmarked"));
+
+  // The instance locations travel in the registry's record (CBOR key "l"): the moved copy reads
+  // from the stored record alone, as `extract --registry` does.
+  auto stored = deserialize_record(serialize(mark->cover.record));
+  ASSERT_TRUE(stored) << stored.error().message;
+  ASSERT_EQ(stored->primitives.size(), primitives.size());
+  for (std::size_t p = 0; p < primitives.size(); ++p) EXPECT_EQ(stored->primitives[p].instances, primitives[p].instances);
+  const Cover from_registry{*stored, mark->cover.fingerprint, mark->cover.source_name, mark->cover.source_hash};
+  auto extraction = extract(*suspect, from_registry, trial_key(1));
+  ASSERT_TRUE(extraction) << extraction.error().message;
+  EXPECT_EQ(std::string(extraction->decoded.payload.begin(), extraction->decoded.payload.end()), trial_message);
 }
 
 // The text transforms themselves: a renumbered file is a valid file with ids exactly 1..N, and
