@@ -20,6 +20,7 @@
 #include <Geom2d_Line.hxx>
 #include <Geom2d_TrimmedCurve.hxx>
 #include <GeomAdaptor_Surface.hxx>
+#include <Standard_Failure.hxx>
 #include <Geom_Plane.hxx>
 #include <Geom_RectangularTrimmedSurface.hxx>
 #include <Geom_TrimmedCurve.hxx>
@@ -40,6 +41,7 @@
 #include <map>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <thread>
 
 #include "brep/model.h"
@@ -181,17 +183,32 @@ double max_scanned_deviation(const TopoDS_Edge& edge, const TopoDS_Face& face) {
 /// optimises locally and may stop short of the maximum (soarm100__Wrist_Roll_Pitch_08i: 8.70818e-6
 /// found against a tolerance of 8.70819e-6, while the deviation reaches 8.70862e-6 between its
 /// samples; marked, BRepCheck's samples landed there). So a uniform scan refines it.
+///
+/// The verdict is a conjunction of the check and the scans, each only reading the shape, so their
+/// order cannot change it. The scan runs first: it costs about a twentieth of the check and, on
+/// the corpus, rejects every edge the check rejects (90 of 455 checks on cornetta), which then
+/// needs no check. Should the scan throw, the old order decides: the check, and the scan again
+/// (throwing again, as it did) only if the check passes.
 bool truly_same_parameter(const EdgeUse& use) {
+  const double limit = BRep_Tool::Tolerance(use.edge) * (1 - same_parameter_margin_rel);
+  auto scans_within = [&] {
+    for (const TopAbs_Orientation o : {TopAbs_FORWARD, TopAbs_REVERSED}) {
+      if (o == TopAbs_REVERSED && !BRep_Tool::IsClosed(use.edge, use.face)) break;
+      if (max_scanned_deviation(TopoDS::Edge(use.edge.Oriented(o)), use.face) > limit) return false;
+    }
+    return true;
+  };
+  std::optional<bool> scanned;  // empty: the scan threw
+  try {
+    scanned = scans_within();
+  } catch (const Standard_Failure&) {
+  }
+  if (scanned.has_value() && !*scanned) return false;
   BRepLib_CheckCurveOnSurface check(use.edge, use.face);
   check.Perform();
   if (!check.IsDone()) return false;
-  const double limit = BRep_Tool::Tolerance(use.edge) * (1 - same_parameter_margin_rel);
   if (check.MaxDistance() > limit) return false;
-  for (const TopAbs_Orientation o : {TopAbs_FORWARD, TopAbs_REVERSED}) {
-    if (o == TopAbs_REVERSED && !BRep_Tool::IsClosed(use.edge, use.face)) break;
-    if (max_scanned_deviation(TopoDS::Edge(use.edge.Oriented(o)), use.face) > limit) return false;
-  }
-  return true;
+  return scanned.has_value() || scans_within();
 }
 
 /// The intersector's tolerance, as BRepCheck_Wire::SelfIntersect uses it.
