@@ -2,13 +2,16 @@
 // figure holds and extraction returns the symbols, in memory and after a 17-digit STEP round trip.
 #include <gtest/gtest.h>
 
+#include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
+#include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <TopExp.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
 
 #include <random>
+#include <stdexcept>
 
 #include "brep_cycle.h"
 #include "fixtures.h"
@@ -134,6 +137,48 @@ TEST(BrepErrors, NoBsplineMeansNoCapacity) {
   auto e = embed(box, none, OffsetCode{});
   ASSERT_FALSE(e);
   EXPECT_EQ(e.error().code, Errc::no_capacity);
+}
+
+/// The lofted solid with the 3D curve of its first B-spline edge moved off its faces: one
+/// interior pole shifted by `times` the edge tolerance, normal to the chord (the pcurves stay).
+TopoDS_Shape loft_with_edge_moved(double times) {
+  TopoDS_Shape shape = lofted_solid();
+  TopTools_IndexedMapOfShape edges;
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  for (int i = 1; i <= edges.Extent(); ++i) {
+    const TopoDS_Edge& e = TopoDS::Edge(edges(i));
+    TopLoc_Location loc;
+    double f = 0, l = 0;
+    const Handle(Geom_Curve) c = BRep_Tool::Curve(e, loc, f, l);
+    auto b = Handle(Geom_BSplineCurve)::DownCast(c);
+    if (b.IsNull() || b->NbPoles() < 3) continue;
+    Handle(Geom_BSplineCurve) moved = Handle(Geom_BSplineCurve)::DownCast(b->Copy());
+    const int k = moved->NbPoles() / 2 + 1;
+    const gp_Vec chord(moved->StartPoint(), moved->EndPoint());
+    gp_Vec normal = chord.Crossed(gp_Vec(0, 0, 1)).Magnitude() > 1e-9 ? chord.Crossed(gp_Vec(0, 0, 1)) : chord.Crossed(gp_Vec(1, 0, 0));
+    normal.Normalize();
+    moved->SetPole(k, moved->Pole(k).Translated(normal * (times * BRep_Tool::Tolerance(e))));
+    BRep_Builder().UpdateEdge(e, moved, loc, BRep_Tool::Tolerance(e));
+    return shape;
+  }
+  throw std::runtime_error("fixture: no B-spline edge with 3 poles");
+}
+
+TEST(BrepEligibility, EdgeOffItsFacesIsNotSameParameter) {
+  // Given the lofted solid, When one B-spline edge's 3D curve leaves its faces by far more than
+  // its tolerance, Then that curve is skipped as not same-parameter (the scan decides, without
+  // BRepLib's check); moved by a hundredth of it, it stays a slot.
+  auto plain = survey(lofted_solid());
+  auto far = survey(loft_with_edge_moved(100.0));
+  auto near = survey(loft_with_edge_moved(0.01));
+  ASSERT_TRUE(plain && far && near);
+  ASSERT_GT(plain->curve_slots, 0u);
+  EXPECT_EQ(far->skipped_for(SkipReason::edge_not_same_parameter),
+            plain->skipped_for(SkipReason::edge_not_same_parameter) + 1);
+  EXPECT_EQ(far->curve_slots + 1, plain->curve_slots);
+  EXPECT_EQ(near->skipped_for(SkipReason::edge_not_same_parameter),
+            plain->skipped_for(SkipReason::edge_not_same_parameter));
+  EXPECT_EQ(near->curve_slots, plain->curve_slots);
 }
 
 TEST(BrepOrder, IndependentOfEntityOrder) {
