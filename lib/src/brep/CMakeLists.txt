@@ -10,6 +10,7 @@ target_sources(knotmark_knotmark PRIVATE
   similarity.cpp
   extract.cpp
   check.cpp
+  refine_pcurves.cpp
   quadrature.cpp
   heal_check.cpp)
 # Fingerprints hash control nets with BLAKE2b (crypto_generichash).

@@ -41,6 +41,7 @@
 #include "brep/model.h"
 #include "brep/occt_guard.h"
 #include "brep/quadrature.h"
+#include "brep/refine_pcurves.h"
 
 namespace knotmark {
 namespace {
@@ -89,10 +90,15 @@ double mass_of(const TopoDS_Face& f, BRepGProp_Face& bf, const gp_Pnt& origin, d
   return g.Mass();
 }
 
-FaceIntegrals integrate(const TopoDS_Face& f, const gp_Pnt& origin, double eps, bool with_volume) {
+/// The adaptive requests (eps < 1) integrate a copy of the face whose pcurves have knots where
+/// they cross the surface's knot lines (refine_pcurves.h): BRepGProp cuts its boundary integral
+/// only at pcurve knots and can miss the kink of a crossing (1.4e-8 of the face on
+/// occt__trj3_s1-id-203, 4e-13 refined). The fixed order (the totals) integrates the face as is.
+FaceIntegrals integrate(const TopoDS_Face& face, const gp_Pnt& origin, double eps, bool with_volume) {
   FaceIntegrals out;
   TopLoc_Location loc;
-  if (BRep_Tool::Surface(f, loc).IsNull()) return out;  // as BRepGProp: no surface, no contribution
+  if (BRep_Tool::Surface(face, loc).IsNull()) return out;  // as BRepGProp: no surface, no contribution
+  const TopoDS_Face f = eps < 1.0 ? brep::knot_line_refined(face) : face;
   BRepGProp_Face bf(f);
   out.area = mass_of<BRepGProp_Sinert>(f, bf, origin, eps);
   const TopAbs_Orientation o = f.Orientation();
