@@ -40,3 +40,5 @@ knotmark_tool(knotmark_reread_topology reread_topology.cpp OCCT)
 
 # One face's area, cover against marked copy: BRepGProp and an independent quadrature (docs/brep.md).
 knotmark_tool(knotmark_face_area face_area.cpp OCCT LIBS knotmark::knotmark)
+# It also integrates check_mark's measurement copy (lib/src/brep/refine_pcurves.h).
+target_include_directories(knotmark_face_area PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)

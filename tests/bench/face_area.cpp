@@ -67,6 +67,7 @@
 #include <string>
 #include <vector>
 
+#include "brep/refine_pcurves.h"
 #include "knotmark/brep.h"
 
 namespace {
@@ -397,11 +398,16 @@ int main(int argc, char** argv) {
     TopExp::MapShapes(*cover, TopAbs_FACE, f0);
     TopExp::MapShapes(stego, TopAbs_FACE, f1);
     if (face_index == 0 && f0.Extent() == f1.Extent()) {
-      // Every face whose BRepGProp area moves by more than the check's bound, relative to the face.
+      // Every face whose BRepGProp area moves by more than the check's bound, relative to the face,
+      // as is or on check_mark's copy with pcurves refined at the knot lines (refine_pcurves.h).
       for (int i = 1; i <= f0.Extent(); ++i) {
-        const double x = gprop_area(TopoDS::Face(f0(i)), 1e-10), y = gprop_area(TopoDS::Face(f1(i)), 1e-10);
-        if (std::abs(y - x) > 1e-10 * std::abs(x))
-          std::printf("face %d: BRepGProp eps 1e-10 cover %.17g stego %.17g rel diff %.3g\n", i, x, y, (y - x) / std::abs(x));
+        const TopoDS_Face a = TopoDS::Face(f0(i)), b = TopoDS::Face(f1(i));
+        const double x = gprop_area(a, 1e-10), y = gprop_area(b, 1e-10);
+        const double rx = gprop_area(knotmark::brep::knot_line_refined(a), 1e-10);
+        const double ry = gprop_area(knotmark::brep::knot_line_refined(b), 1e-10);
+        if (std::abs(y - x) > 1e-10 * std::abs(x) || std::abs(ry - rx) > 1e-10 * std::abs(rx))
+          std::printf("face %d: BRepGProp eps 1e-10 cover %.17g stego %.17g rel diff %.3g; refined pcurves: rel diff %.3g\n", i,
+                      x, y, (y - x) / std::abs(x), (ry - rx) / std::abs(rx));
       }
       return 0;
     }
@@ -427,6 +433,10 @@ int main(int argc, char** argv) {
       const double x = gprop_area(a, eps), y = gprop_area(b, eps);
       std::printf("BRepGProp eps %-6g: cover %.17g stego %.17g rel diff %.3g; against split: cover %.3g stego %.3g\n",
                   eps, x, y, (y - x) / std::abs(x), (x - exact) / std::abs(exact), (y - exact) / std::abs(exact));
+      const double rx = gprop_area(knotmark::brep::knot_line_refined(a), eps);
+      const double ry = gprop_area(knotmark::brep::knot_line_refined(b), eps);
+      std::printf("  refined pcurves (check_mark): cover %.17g stego %.17g rel diff %.3g; against split: cover %.3g stego %.3g\n",
+                  rx, ry, (ry - rx) / std::abs(rx), (rx - exact) / std::abs(exact), (ry - exact) / std::abs(exact));
     }
     // Swaps on the cover: each pcurve (then all) raised to the degree of its stego image, and all
     // pcurves with knots inserted where they cross a surface knot line (both exact).
