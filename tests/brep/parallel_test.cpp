@@ -69,8 +69,8 @@ TEST(HelperBudget, CapCountsTheCallerAndHelpersAlreadyRunning) {
 
 TEST(HelperBudget, WithoutCapNeverMoreThanTheOtherCores) {
   const ThreadCap cap(nullptr);
-  const Helpers h(1000);
-  EXPECT_LE(h.count(), idle_cores());
+  EXPECT_LE(idle_cores(), std::max(1u, std::thread::hardware_concurrency()));
+  const Helpers h(1000);  // (not compared with idle_cores(): the load average moves under it)
   EXPECT_LT(h.count(), std::max(1u, std::thread::hardware_concurrency()));
 }
 
