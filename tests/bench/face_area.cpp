@@ -400,6 +400,9 @@ int main(int argc, char** argv) {
     if (face_index == 0 && f0.Extent() == f1.Extent()) {
       // Every face whose BRepGProp area moves by more than the check's bound, relative to the face,
       // as is or on check_mark's copy with pcurves refined at the knot lines (refine_pcurves.h).
+      // Last, the largest change refinement makes to a cover face (a broken copy would show here).
+      double most_changed = 0;
+      int most_changed_face = 0;
       for (int i = 1; i <= f0.Extent(); ++i) {
         const TopoDS_Face a = TopoDS::Face(f0(i)), b = TopoDS::Face(f1(i));
         const double x = gprop_area(a, 1e-10), y = gprop_area(b, 1e-10);
@@ -408,7 +411,9 @@ int main(int argc, char** argv) {
         if (std::abs(y - x) > 1e-10 * std::abs(x) || std::abs(ry - rx) > 1e-10 * std::abs(rx))
           std::printf("face %d: BRepGProp eps 1e-10 cover %.17g stego %.17g rel diff %.3g; refined pcurves: rel diff %.3g\n", i,
                       x, y, (y - x) / std::abs(x), (ry - rx) / std::abs(rx));
+        if (std::abs(rx - x) > most_changed * std::abs(x)) most_changed = std::abs(rx - x) / std::abs(x), most_changed_face = i;
       }
+      std::printf("refinement changes a cover face's area by at most %.3g (face %d)\n", most_changed, most_changed_face);
       return 0;
     }
     if (face_index < 1 || face_index > f0.Extent() || f0.Extent() != f1.Extent()) {
