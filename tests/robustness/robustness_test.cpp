@@ -239,6 +239,21 @@ TEST(RobustnessAssembly, SurvivesSimilarityOfAnInstancedPart) {
   auto extraction = extract(*suspect, from_registry, trial_key(1));
   ASSERT_TRUE(extraction) << extraction.error().message;
   EXPECT_EQ(std::string(extraction->decoded.payload.begin(), extraction->decoded.payload.end()), trial_message);
+
+  // A registry that stored this cover before instance locations existed gets them when the same
+  // cover is added again.
+  auto registry = Registry::open(scratch() / "assembly-registry.db");
+  ASSERT_TRUE(registry) << registry.error().message;
+  CoverRecord older = mark->cover.record;
+  for (PrimitiveRecord& p : older.primitives) p.instances.clear();
+  auto id = registry->add_cover(mark->cover.fingerprint, mark->cover.source_name, mark->cover.source_hash, older);
+  ASSERT_TRUE(id) << id.error().message;
+  ASSERT_TRUE(registry->add_cover(mark->cover.fingerprint, mark->cover.source_name, mark->cover.source_hash,
+                                  mark->cover.record));
+  auto entry = registry->cover(*id);
+  ASSERT_TRUE(entry) << entry.error().message;
+  ASSERT_EQ(entry->record.primitives.size(), primitives.size());
+  EXPECT_EQ(entry->record.primitives.front().instances, primitives.front().instances);
 }
 
 // The text transforms themselves: a renumbered file is a valid file with ids exactly 1..N, and

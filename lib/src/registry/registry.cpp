@@ -2,6 +2,7 @@
 
 #include <SQLiteCpp/SQLiteCpp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -148,11 +149,16 @@ Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const s
     SQLite::Statement find(impl_->db, "SELECT id, record FROM covers WHERE fingerprint = ?");
     find.bind(1, fingerprint.data(), int(fingerprint.size()));
     if (find.executeStep()) {
-      // A cover stored before face prints existed gets them now, so that verify can judge faces.
+      // A cover stored before face prints existed gets them now, so that verify can judge faces;
+      // an assembly stored before instance locations existed gets them (moved copies pair).
       const std::int64_t id = find.getColumn(0).getInt64();
       auto stored = deserialize_record(blob(find.getColumn(1)));
       find.reset();
-      if (record.faces && stored && !stored->faces) {
+      auto has_instances = [](const CoverRecord& r) {
+        return std::any_of(r.primitives.begin(), r.primitives.end(),
+                           [](const PrimitiveRecord& p) { return !p.instances.empty(); });
+      };
+      if (stored && ((record.faces && !stored->faces) || (has_instances(record) && !has_instances(*stored)))) {
         const std::vector<std::uint8_t> bytes = serialize(record);
         SQLite::Statement update(impl_->db, "UPDATE covers SET record = ? WHERE id = ?");
         update.bind(1, bytes.data(), int(bytes.size()));
