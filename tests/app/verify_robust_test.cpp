@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -159,6 +160,21 @@ class VerifyAttacked : public ::testing::Test {
     if (id == "similarity") expect_mm_to_inch(j);
   }
 
+  /// Whether one pole of the slotted surface moved by `fraction` of the model size, then the
+  /// attack `id`, is a modified face (exit 5, that face modified) rather than kept (exit 0).
+  bool pole_move_found(const std::string& id, double fraction) {
+    const fs::path edited = dir_ / "edited.step", out = dir_ / (id + "-edited.step");
+    write_text(edited, move_one_pole(read_text(marked()), bspline_entity_, fraction * cover_.record.model_size));
+    attack(id, edited, cover_file_, out);
+    const Ran r = knotmark({"verify", out.string(), "--original", cover_file_.string(), "--key", key_, "--json"});
+    const json j = json::parse(r.out, nullptr, false);
+    if (j.is_discarded() || !j.contains("faces")) return false;
+    const json& f = j["faces"]["non_identical"];
+    return r.code == 5 && std::any_of(f.begin(), f.end(), [&](const json& e) {
+             return e["verdict"] == "modified" && e["cover_entity"] == bspline_entity_;
+           });
+  }
+
   /// (d) A registry record as format 2 wrote it (no "nets" beside "unmarked", no parameter values
   /// in the face prints) and one as format 1 (no faces either) still load and verify the marked copy.
   void expect_older_formats_verify() {
@@ -223,6 +239,46 @@ TEST_F(VerifyAttacked, CorpusFileRoundedMovedAndModified) {
   }
   expect_older_formats_verify();
 }
+
+// The smallest modification that verify still finds after rounding or motion: one pole of a
+// slotted surface moved by 1e-3 of the model size is found; the ladder below it is printed (the
+// sample duct: 3e-4 passes as the same face, since one pole moves the pole centroid by 1/N of
+// that, inside the face tolerance of 1e-5 of the model size; the same before and after the
+// periodic-form and anchor-tie fixes).
+TEST_F(VerifyAttacked, SampleSmallestModificationFoundAfterRoundingAndMotion) {
+  ASSERT_TRUE(mark(sample_model()));
+  for (const char* id : {"round8", "similarity"}) {
+    SCOPED_TRACE(id);
+    EXPECT_TRUE(pole_move_found(id, 1e-3));
+    double smallest = 1e-3;
+    for (double f : {3e-4, 1e-4, 3e-5, 1e-5}) {
+      if (!pole_move_found(id, f)) break;
+      smallest = f;
+    }
+    std::printf("%s: smallest pole move found %g of the model size\n", id, smallest);
+  }
+}
+
+// Corpus files whose rounded or moved copies verify with exit 0 only since these fixes, each
+// still reporting a pole moved by 1 % of the model size as a modified face:
+// bug24595 round8 (a surface read periodic in the cover, open in the rounded copy: its closed
+// form is compared), m5stack C6LoRa round8 (two nets 1e-4 apart on a 0.1 mm thin part: no anchor
+// tie), ec_turbine-A similarity (a curve read open in the cover, periodic in the moved copy).
+class VerifyAttackedCorpus : public VerifyAttacked, public ::testing::WithParamInterface<std::pair<const char*, const char*>> {};
+
+TEST_P(VerifyAttackedCorpus, KeepsEveryFaceAndFindsTheModifiedOne) {
+  const auto [name, id] = GetParam();
+  const fs::path file = corpus_dir() / name;
+  if (!fs::exists(file)) GTEST_SKIP() << "corpus file absent: " << file;
+  ASSERT_TRUE(mark(file));
+  expect_attack_keeps_everything(id);
+  expect_modified_face_found(id);
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, VerifyAttackedCorpus,
+                         ::testing::Values(std::pair{"occt__bug24595_281390.stp", "round8"},
+                                           std::pair{"m5stack__Stamp_C6LoRa_SMD.step", "round8"},
+                                           std::pair{"occt__ec_turbine-A.stp", "similarity"}));
 
 TEST_F(VerifyAttacked, SampleOlderRecordFormatsStillVerify) {
   ASSERT_TRUE(mark(sample_model()));

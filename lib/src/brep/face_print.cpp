@@ -12,6 +12,7 @@
 #include <Geom_SurfaceOfLinearExtrusion.hxx>
 #include <Geom_SurfaceOfRevolution.hxx>
 #include <Geom_ToroidalSurface.hxx>
+#include <ShapeCustom_Surface.hxx>
 #include <TopExp.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
@@ -153,11 +154,14 @@ Ints normalised_knots(const KnotVector& k) {
   return std::min(forward, backward);
 }
 
-/// `s` as stored (its net's fingerprint), `moved` the same surface in the frame being printed.
-void describe_bspline(const Geom_BSplineSurface& s, const Geom_BSplineSurface& moved, const Quantizer& q,
+/// `stored` as stored (its net's fingerprint), `moved` the same surface in the frame being printed.
+/// The rest of the print is taken from `moved` in its closed form (closed_form).
+void describe_bspline(const Geom_BSplineSurface& stored, const Handle(Geom_BSplineSurface)& moved, const Quantizer& q,
                       double model_size, FacePrint& out) {
   out.kind = SurfaceKind::bspline;
-  out.net = print_surface(s, model_size).fingerprint;
+  out.net = print_surface(stored, model_size).fingerprint;
+  const Handle(Geom_BSplineSurface) periodic = closed_form(*moved, face_tolerance_rel * model_size);
+  const Geom_BSplineSurface& s = periodic.IsNull() ? *moved : *periodic;
   const RepeatedRows rep = repeated_rows(s);
   const int nu = s.NbUPoles() - int(rep.u), nv = s.NbVPoles() - int(rep.v);
   // Named pairs: std::minmax returns references, which must not outlive temporaries.
@@ -166,7 +170,7 @@ void describe_bspline(const Geom_BSplineSurface& s, const Geom_BSplineSurface& m
   out.surface = {a.first, a.second, b.first, b.second};
   std::vector<gp_XYZ> poles;
   for (int i = 1; i <= nu; ++i)
-    for (int j = 1; j <= nv; ++j) poles.push_back(moved.Pole(i, j).XYZ());
+    for (int j = 1; j <= nv; ++j) poles.push_back(s.Pole(i, j).XYZ());
   push_moments(out.surface, std::move(poles), q);
   // The parameterization: both directions' normalised knots (in sorted order: a u/v swap is no
   // change of the point set either) and the sorted weights relative to the largest.
@@ -257,7 +261,7 @@ void describe_surface(const TopoDS_Face& face, const Quantizer& q, double model_
   // B-spline nets are taken untransformed, as their fingerprints are (all_nets); the rest in the
   // face's frame.
   if (auto b = Handle(Geom_BSplineSurface)::DownCast(raw))
-    return describe_bspline(*b, *Handle(Geom_BSplineSurface)::DownCast(moved(b)), q, model_size, out);
+    return describe_bspline(*b, Handle(Geom_BSplineSurface)::DownCast(moved(b)), q, model_size, out);
   const Handle(Geom_Surface) s =
       moved(loc.IsIdentity() ? raw : Handle(Geom_Surface)::DownCast(raw->Transformed(loc.Transformation())));
   Ints params;
@@ -401,6 +405,16 @@ Ints exact_key(const FacePrint& p) {
 }
 
 }  // namespace
+
+Handle(Geom_BSplineSurface) closed_form(const Geom_BSplineSurface& s, double tolerance) {
+  if (s.IsUPeriodic() && s.IsVPeriodic()) return nullptr;
+  // ConvertToPeriodic changes the surface it is given even without `substitute`: work on a copy.
+  const Handle(Geom_BSplineSurface) copy = Handle(Geom_BSplineSurface)::DownCast(s.Copy());
+  ShapeCustom_Surface convert(copy);
+  const Handle(Geom_BSplineSurface) out = Handle(Geom_BSplineSurface)::DownCast(convert.ConvertToPeriodic(false, tolerance));
+  if (out.IsNull() || (out->IsUPeriodic() == s.IsUPeriodic() && out->IsVPeriodic() == s.IsVPeriodic())) return nullptr;
+  return out;
+}
 
 std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size,
                                      const std::optional<Similarity>& to_cover) {

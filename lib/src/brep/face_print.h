@@ -2,6 +2,7 @@
 // Internal: per-face prints (knotmark/record.h FacePrint) and the matching of a suspect's faces
 // to a cover's by those prints (docs/brep.md, "Face prints").
 
+#include <Geom_BSplineSurface.hxx>
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
@@ -20,6 +21,13 @@ struct PrintedFace {
   TopoDS_Face face;  ///< the face TShape, unlocated
   FacePrint print;   ///< entity and primitive left for the caller (they need the STEP side)
 };
+
+/// `s` in the periodic form that the STEP reader gives a surface closed within
+/// Precision::Confusion() (ShapeCustom_Surface::ConvertToPeriodic), here for one closed within
+/// `tolerance`: a copy whose reals were rounded no longer closes within 1e-7 and is read with
+/// other pole and knot counts (occt__bug24595_281390: 62 V poles instead of the cover's 60
+/// periodic ones). Null when `s` gains no periodic direction. Throws Standard_Failure.
+Handle(Geom_BSplineSurface) closed_form(const Geom_BSplineSurface& s, double tolerance);
 
 /// One print per face TShape of `shape`, in exploration order (TopExp::MapShapes), at the
 /// quantum of `model_size`. With `to_cover`, the geometry is printed as moved by it (a suspect

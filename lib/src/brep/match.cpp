@@ -40,6 +40,19 @@ constexpr std::size_t max_registration_candidates = 16;
 /// that fall across a bin edge (measured: docs/ROBUSTNESS.md, round8).
 constexpr double fit_tolerance_bin_fraction = 1.0 / 16.0;
 
+/// Two candidate nets whose samples both agree are told apart by their anchors only when the
+/// runner-up is farther than the best by more than the best's own error: the best anchor's
+/// distance measures how far the suspect's reals moved (rounding moves both candidates' anchors
+/// alike), so a runner-up at 1e-4 while the best is at 1e-9 (two faces of a 0.1 mm thin part
+/// rounded to 8 digits: m5stack Stamp_C6LoRa) is no tie. Never less than the fingerprint quantum
+/// (1e-9 of the model size, here as a fraction of `tol`), never more than `tol` itself.
+constexpr double ambiguity_error_factor = 2.0;
+constexpr double ambiguity_floor_of_tol = 1e-9 / match_tolerance_rel;
+
+double ambiguity_margin(double best_anchor_distance, double tol) {
+  return std::min(tol, std::max(ambiguity_floor_of_tol * tol, ambiguity_error_factor * best_anchor_distance));
+}
+
 double distance(const Point3& a, const Point3& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 
 double max_distance(const std::vector<Point3>& a, const std::vector<Point3>& b) {
@@ -92,9 +105,9 @@ SuspectNets suspect_of(const StegoNets& nets) {
 
 /// The sample-pole pass, with the suspect seen through `to_cover` (suspect frame → cover frame).
 /// Among nets whose samples agree within `tol` in some orientation, the nearest anchor decides
-/// (several nets can share corner and mid-edge poles); when two nets are equally near, the
-/// primitive stays unmatched rather than guessed (a guess that swaps two slots costs two errors
-/// where an erasure costs one). Returns how many primitives it matched.
+/// (several nets can share corner and mid-edge poles); when two nets are equally near (within
+/// ambiguity_margin), the primitive stays unmatched rather than guessed (a guess that swaps two
+/// slots costs two errors where an erasure costs one). Returns how many primitives it matched.
 std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect, const Similarity& to_cover, double tol,
                           std::vector<bool>& used, std::vector<std::optional<Match>>& out) {
   std::size_t matched = 0;
@@ -137,7 +150,7 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
       }
     }
     if (!best) continue;
-    if (runner_up && runner_up->anchor_d - best->anchor_d <= tol) continue;  // ambiguous
+    if (runner_up && runner_up->anchor_d - best->anchor_d <= ambiguity_margin(best->anchor_d, tol)) continue;  // a tie
     used[best->net] = true;
     out[p] = Match{best->net, {std::uint8_t(best->bits)}, false};
     ++matched;

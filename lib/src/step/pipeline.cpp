@@ -4,6 +4,7 @@
 #include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <NCollection_DataMap.hxx>
+#include <Standard_Failure.hxx>
 #include <TopTools_ShapeMapHasher.hxx>
 #include <GeomAbs_SurfaceType.hxx>
 #include <BRepAdaptor_Surface.hxx>
@@ -859,7 +860,8 @@ Registration registration_of(const brep::Similarity& t) {
 }
 
 /// Unmarked nets that the matcher left out because two suspect nets fit them equally well (it
-/// will not guess a slot's net): for verify either is the same geometry, so each takes the first
+/// will not guess a slot's net), or because the suspect holds them in another form (called again
+/// with alternative_forms): for verify either is the same geometry, so each takes the first
 /// unpaired suspect net of its structure whose sample poles agree within the matcher's tolerance
 /// (match.cpp's match_tolerance_rel), seen through the registration if there is one.
 void pair_ambiguous_nets(const CoverRecord& all, std::size_t first, const brep::StegoNets& nets,
@@ -908,6 +910,46 @@ void pair_ambiguous_nets(const CoverRecord& all, std::size_t first, const brep::
   }
 }
 
+/// The unpaired nets of `nets` in the other form that the STEP reader could have given them:
+/// with `periodic`, an open net that closes within `closure` made periodic (brep::closed_form for
+/// surfaces; a curve whose end poles meet, as StepToGeom does for a closed curve), else a periodic
+/// net made open (SetNotPeriodic). Nullopt when no net has such a form. Throws Standard_Failure.
+std::optional<brep::StegoNets> alternative_forms(const brep::StegoNets& nets, const std::vector<bool>& paired,
+                                                 bool periodic, double closure) {
+  brep::StegoNets out = nets;
+  bool any = false;
+  for (std::size_t i = 0; i < nets.surfaces.size(); ++i) {
+    const Geom_BSplineSurface& s = *nets.surfaces[i];
+    if (paired[i]) continue;
+    Handle(Geom_BSplineSurface) other;
+    if (periodic) {
+      other = brep::closed_form(s, closure);
+    } else if (s.IsUPeriodic() || s.IsVPeriodic()) {
+      other = Handle(Geom_BSplineSurface)::DownCast(s.Copy());
+      if (s.IsUPeriodic()) other->SetUNotPeriodic();
+      if (s.IsVPeriodic()) other->SetVNotPeriodic();
+    }
+    if (other.IsNull()) continue;
+    out.surfaces[i] = other;
+    any = true;
+  }
+  for (std::size_t i = 0; i < nets.curves.size(); ++i) {
+    const Geom_BSplineCurve& c = *nets.curves[i];
+    if (paired[nets.surfaces.size() + i] || c.IsPeriodic() != !periodic) continue;
+    if (periodic && (c.Degree() < 2 || c.Pole(1).Distance(c.Pole(c.NbPoles())) > closure)) continue;
+    const Handle(Geom_BSplineCurve) other = Handle(Geom_BSplineCurve)::DownCast(c.Copy());
+    try {
+      if (periodic) other->SetPeriodic();
+      else other->SetNotPeriodic();
+    } catch (const Standard_Failure&) {
+      continue;  // knots that admit no periodic form: the net has no other form
+    }
+    out.curves[i] = other;
+    any = true;
+  }
+  return any ? std::optional<brep::StegoNets>(std::move(out)) : std::nullopt;
+}
+
 // The suspect's B-spline nets, printed at the cover's scale, against every net the cover had
 // (those with slots and those without): one of the cover's unmarked nets that the suspect lacks
 // is missing, a suspect net in neither is added. A net that the matcher paired with a slotted
@@ -939,7 +981,17 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
   std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
   for (const auto& m : matches)
     if (m) paired[m->stego_index] = true;
-  if (detailed) pair_ambiguous_nets(all, record.primitives.size(), nets, registration, matches, paired);
+  if (detailed) {
+    pair_ambiguous_nets(all, record.primitives.size(), nets, registration, matches, paired);
+    // The reader makes a net periodic when it closes within Precision::Confusion(), and a copy
+    // whose reals were rounded or rescaled closes a little more or less: its other form is
+    // compared too (alternative_forms).
+    const double closure = no_motion_rel * (record.model_size > 0 ? record.model_size : 1.0) *
+                           (registration ? registration->scale : 1.0);
+    for (bool periodic : {true, false})
+      if (auto other = alternative_forms(nets, paired, periodic, closure))
+        pair_ambiguous_nets(all, record.primitives.size(), *other, registration, matches, paired);
+  }
   std::multiset<Fingerprint> suspect_nets;
   const double size = record.model_size;
   for (std::size_t i = 0; i < nets.surfaces.size(); ++i)
