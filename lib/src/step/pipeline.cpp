@@ -859,6 +859,40 @@ Registration registration_of(const brep::Similarity& t) {
   return out;
 }
 
+/// The orientation (symmetry bits, as brep::match gives them) under which net `i` of `nets` has the
+/// structure of `r` and sample poles within `tol` of its record, seen through `to_cover`.
+std::optional<std::uint8_t> samples_agree(const PrimitiveRecord& r, const brep::StegoNets& nets, std::size_t i,
+                                          const brep::Similarity& to_cover, double tol) {
+  const bool surface = i < nets.surfaces.size();
+  if (surface != (r.kind == PrimitiveKind::surface)) return std::nullopt;
+  for (unsigned bits = 0; bits < (surface ? 8u : 4u); bits += surface ? 1u : 2u) {
+    std::vector<std::array<double, 3>> samples;
+    if (surface) {
+      const Geom_BSplineSurface& g = *nets.surfaces[i];
+      const brep::RepeatedRows rep = brep::repeated_rows(g);
+      const std::pair<int, std::size_t> a{g.UDegree(), std::size_t(g.NbUPoles() - int(rep.u))},
+          b{g.VDegree(), std::size_t(g.NbVPoles() - int(rep.v))};
+      const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count() - std::size_t(r.repeated_u)},
+          rb{r.v.degree, r.v.pole_count() - std::size_t(r.repeated_v)};
+      if (!((a == ra && b == rb) || (a == rb && b == ra))) return std::nullopt;
+      samples = brep::samples_under(g, bits);
+    } else {
+      const Geom_BSplineCurve& c = *nets.curves[i - nets.surfaces.size()];
+      if (c.Degree() != r.u.degree || std::size_t(c.NbPoles()) != r.u.pole_count()) return std::nullopt;
+      samples = brep::samples_under(c, bits);
+    }
+    if (samples.size() != r.sample_poles.size()) continue;
+    bool all_near = true;
+    for (std::size_t k = 0; k < samples.size() && all_near; ++k) {
+      const brep::Point3 p = to_cover.apply(samples[k]);
+      const auto& q = r.sample_poles[k];
+      all_near = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) <= tol;
+    }
+    if (all_near) return std::uint8_t(bits);
+  }
+  return std::nullopt;
+}
+
 /// Unmarked nets that the matcher left out because two suspect nets fit them equally well (it
 /// will not guess a slot's net), or because the suspect holds them in another form (called again
 /// with alternative_forms): for verify either is the same geometry, so each takes the first
@@ -869,44 +903,45 @@ void pair_ambiguous_nets(const CoverRecord& all, std::size_t first, const brep::
                          std::vector<std::optional<brep::Match>>& matches, std::vector<bool>& paired) {
   const double size = all.model_size > 0 ? all.model_size : 1.0;
   const brep::Similarity to_cover = registration ? registration->inverse() : brep::Similarity{};
-  const double tol = no_motion_rel * size;
-  auto near = [&](const PrimitiveRecord& r, std::size_t i) {
-    const bool surface = i < nets.surfaces.size();
-    if (surface != (r.kind == PrimitiveKind::surface)) return false;
-    for (unsigned bits = 0; bits < (surface ? 8u : 4u); bits += surface ? 1u : 2u) {
-      std::vector<std::array<double, 3>> samples;
-      if (surface) {
-        const Geom_BSplineSurface& g = *nets.surfaces[i];
-        const brep::RepeatedRows rep = brep::repeated_rows(g);
-        const std::pair<int, std::size_t> a{g.UDegree(), std::size_t(g.NbUPoles() - int(rep.u))},
-            b{g.VDegree(), std::size_t(g.NbVPoles() - int(rep.v))};
-        const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count()}, rb{r.v.degree, r.v.pole_count()};
-        if (!((a == ra && b == rb) || (a == rb && b == ra))) return false;
-        samples = brep::samples_under(g, bits);
-      } else {
-        const Geom_BSplineCurve& c = *nets.curves[i - nets.surfaces.size()];
-        if (c.Degree() != r.u.degree || std::size_t(c.NbPoles()) != r.u.pole_count()) return false;
-        samples = brep::samples_under(c, bits);
-      }
-      if (samples.size() != r.sample_poles.size()) continue;
-      bool all_near = true;
-      for (std::size_t k = 0; k < samples.size() && all_near; ++k) {
-        const brep::Point3 p = to_cover.apply(samples[k]);
-        const auto& q = r.sample_poles[k];
-        all_near = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) <= tol;
-      }
-      if (all_near) return true;
-    }
-    return false;
-  };
   for (std::size_t k = first; k < all.primitives.size(); ++k) {
     if (matches[k]) continue;
     for (std::size_t i = 0; i < paired.size(); ++i)
-      if (!paired[i] && near(all.primitives[k], i)) {
+      if (!paired[i] && samples_agree(all.primitives[k], nets, i, to_cover, no_motion_rel * size)) {
         paired[i] = true;
         matches[k] = brep::Match{i, {}, false};
         break;
       }
+  }
+}
+
+/// Slotted primitives that the matcher left out as a tie between twin nets (two suspect nets
+/// equal within the tolerance, e.g. occt__trj6_k1-td-214 rounded: nets 1e-8 of the size apart),
+/// which extraction rightly erases: verify reads every slot of such a primitive on each unpaired
+/// net whose samples agree, and the first net on which all of them fit a Möbius map explains it
+/// (reparameterized; its offsets are read but not decoded). A net on which some slot fits no map
+/// explains nothing, so a modified twin stays missing.
+void pair_twin_primitives(const CoverRecord& record, const brep::StegoNets& nets, const OffsetCode& code,
+                          const std::optional<brep::Similarity>& registration,
+                          std::vector<std::optional<brep::Match>>& matches, std::vector<bool>& paired,
+                          std::vector<PrimitiveVerdict>& verdicts) {
+  const double size = record.model_size > 0 ? record.model_size : 1.0;
+  const brep::Similarity to_cover = registration ? registration->inverse() : brep::Similarity{};
+  for (std::size_t k = 0; k < record.primitives.size() && k < verdicts.size(); ++k) {
+    if (matches[k] || verdicts[k] != PrimitiveVerdict::missing) continue;
+    for (std::size_t i = 0; i < paired.size(); ++i) {
+      if (paired[i]) continue;
+      const auto bits = samples_agree(record.primitives[k], nets, i, to_cover, no_motion_rel * size);
+      if (!bits) continue;
+      bool all_read = true;
+      for (const SlotRecord& slot : record.slots)
+        if (slot.primitive == k && all_read)
+          all_read = bool(brep::read_direction(record.primitives[k], slot_direction(slot), nets, i, *bits, code));
+      if (!all_read) continue;
+      paired[i] = true;
+      matches[k] = brep::Match{i, {*bits}, false};
+      verdicts[k] = PrimitiveVerdict::reparameterized;
+      break;
+    }
   }
 }
 
@@ -957,8 +992,9 @@ std::optional<brep::StegoNets> alternative_forms(const brep::StegoNets& nets, co
 // format 3, the unmarked nets go through the same matcher as the slotted ones (rounded and moved
 // suspects pair them too); older records hold only their fingerprints, compared exactly.
 // `choice` selects among equally good registrations (brep::match), `*choices` receives their number.
-void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, std::size_t choice,
-                           std::size_t* choices, GeometryComparison& out, std::optional<brep::Similarity>& registration) {
+void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, const OffsetCode& code,
+                           std::size_t choice, std::size_t* choices, std::vector<PrimitiveVerdict>& verdicts,
+                           GeometryComparison& out, std::optional<brep::Similarity>& registration) {
   const bool detailed = std::all_of(record.unmarked_nets.begin(), record.unmarked_nets.end(),
                                     [](const NetRecord& n) { return !n.sample_poles.empty(); });
   CoverRecord all = record;
@@ -981,6 +1017,7 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
   std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
   for (const auto& m : matches)
     if (m) paired[m->stego_index] = true;
+  pair_twin_primitives(record, nets, code, registration, matches, paired, verdicts);
   if (detailed) {
     pair_ambiguous_nets(all, record.primitives.size(), nets, registration, matches, paired);
     // The reader makes a net periodic when it closes within Precision::Confusion(), and a copy
@@ -999,9 +1036,15 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
   for (std::size_t i = 0; i < nets.curves.size(); ++i)
     if (!paired[nets.surfaces.size() + i]) suspect_nets.insert(brep::print_curve(*nets.curves[i], size).fingerprint);
   // A further copy of a slotted net is no news: the record keeps a slotted net's fingerprint
-  // once, and leaves its duplicates out of unmarked_nets.
+  // once, and leaves its duplicates out of unmarked_nets. Nor is a further copy of a suspect net
+  // that was paired: a moved copy can hold one curve per edge where the cover shared one among
+  // several edges (occt__bug24595_281390 moved and rescaled: 42 curves for the cover's 39).
   std::multiset<Fingerprint> cover_nets;
   for (const PrimitiveRecord& p : record.primitives) cover_nets.insert(p.fingerprint);
+  for (std::size_t i = 0; i < paired.size() && !suspect_nets.empty(); ++i)
+    if (paired[i])
+      cover_nets.insert(i < nets.surfaces.size() ? brep::print_surface(*nets.surfaces[i], size).fingerprint
+                                                 : brep::print_curve(*nets.curves[i - nets.surfaces.size()], size).fingerprint);
   if (detailed) {
     for (std::size_t k = record.primitives.size(); k < matches.size(); ++k) out.missing += !matches[k];
   } else {
@@ -1029,13 +1072,15 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     Verdict& p = verdict[cover.record.slots[k].primitive];
     p = std::max(p, v);
   }
-  GeometryComparison first;
-  for (Verdict v : verdict) {
-    first.identical += v == Verdict::identical;
-    first.reparameterized += v == Verdict::reparameterized;
-    first.modified += v == Verdict::modified;
-    first.missing += v == Verdict::missing;
-  }
+  auto count = [](const std::vector<Verdict>& verdicts, GeometryComparison& g) {
+    for (Verdict v : verdicts) {
+      g.identical += v == Verdict::identical;
+      g.reparameterized += v == Verdict::reparameterized;
+      g.modified += v == Verdict::modified;
+      g.missing += v == Verdict::missing;
+    }
+  };
+  const OffsetCode code = normalised(options).code;
   // A symmetric part moved as a whole has several equally good registrations (brep::match); the
   // one that leaves the fewest nets and faces unexplained is the comparison.
   auto problems = [](const GeometryComparison& g) {
@@ -1044,21 +1089,23 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
   std::optional<GeometryComparison> best;
   std::size_t choices = 1;
   for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
-    GeometryComparison out = first;
+    GeometryComparison out;
+    std::vector<Verdict> twin_verdicts = verdict;  // twins paired by their slots (pair_twin_primitives)
     std::optional<brep::Similarity> registration;
     auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
       const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
-      compare_unmarked_nets(cover.record, nets, choice, &choices, out, registration);
+      compare_unmarked_nets(cover.record, nets, code, choice, &choices, twin_verdicts, out, registration);
       return {};
     });
     if (!nets_ok) return Unexpected(nets_ok.error());
+    count(twin_verdicts, out);
     // A registration that moves no anchor beyond the face tolerance is no motion (a damaged
     // suspect can need one to pair its nets): faces are then compared as they are.
     if (registration && moves_the_model(cover.record, *registration)) out.registration = registration_of(*registration);
     else registration.reset();
     if (cover.record.faces) {
       auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
-        compare_faces(suspect, cover, verdict,
+        compare_faces(suspect, cover, twin_verdicts,
                       registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt, out);
         return {};
       });
