@@ -263,7 +263,9 @@ TEST_F(VerifyAttacked, SampleSmallestModificationFoundAfterRoundingAndMotion) {
 // still reporting a pole moved by 1 % of the model size as a modified face:
 // bug24595 round8 (a surface read periodic in the cover, open in the rounded copy: its closed
 // form is compared), m5stack C6LoRa round8 (two nets 1e-4 apart on a 0.1 mm thin part: no anchor
-// tie), ec_turbine-A similarity (a curve read open in the cover, periodic in the moved copy).
+// tie), ec_turbine-A similarity (a curve read open in the cover, periodic in the moved copy),
+// bug24595 similarity (the moved copy holds one curve per edge where the cover shared one),
+// trj6 round8 and similarity (twin nets 1e-8 of the size apart, paired by reading their slots).
 class VerifyAttackedCorpus : public VerifyAttacked, public ::testing::WithParamInterface<std::pair<const char*, const char*>> {};
 
 TEST_P(VerifyAttackedCorpus, KeepsEveryFaceAndFindsTheModifiedOne) {
@@ -277,8 +279,11 @@ TEST_P(VerifyAttackedCorpus, KeepsEveryFaceAndFindsTheModifiedOne) {
 
 INSTANTIATE_TEST_SUITE_P(Files, VerifyAttackedCorpus,
                          ::testing::Values(std::pair{"occt__bug24595_281390.stp", "round8"},
+                                           std::pair{"occt__bug24595_281390.stp", "similarity"},
                                            std::pair{"m5stack__Stamp_C6LoRa_SMD.step", "round8"},
-                                           std::pair{"occt__ec_turbine-A.stp", "similarity"}));
+                                           std::pair{"occt__ec_turbine-A.stp", "similarity"},
+                                           std::pair{"occt__trj6_k1-td-214.stp", "round8"},
+                                           std::pair{"occt__trj6_k1-td-214.stp", "similarity"}));
 
 TEST_F(VerifyAttacked, SampleOlderRecordFormatsStillVerify) {
   ASSERT_TRUE(mark(sample_model()));
