@@ -20,6 +20,7 @@
 #include <Geom2d_Line.hxx>
 #include <Geom2d_TrimmedCurve.hxx>
 #include <GeomAdaptor_Surface.hxx>
+#include <Standard_Failure.hxx>
 #include <Geom_Plane.hxx>
 #include <Geom_RectangularTrimmedSurface.hxx>
 #include <Geom_TrimmedCurve.hxx>
@@ -40,10 +41,12 @@
 #include <map>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <thread>
 
 #include "brep/model.h"
 #include "brep/occt_guard.h"
+#include "brep/parallel.h"
 
 namespace knotmark::brep {
 
@@ -181,17 +184,32 @@ double max_scanned_deviation(const TopoDS_Edge& edge, const TopoDS_Face& face) {
 /// optimises locally and may stop short of the maximum (soarm100__Wrist_Roll_Pitch_08i: 8.70818e-6
 /// found against a tolerance of 8.70819e-6, while the deviation reaches 8.70862e-6 between its
 /// samples; marked, BRepCheck's samples landed there). So a uniform scan refines it.
+///
+/// The verdict is a conjunction of the check and the scans, each only reading the shape, so their
+/// order cannot change it. The scan runs first: it costs about a twentieth of the check and, on
+/// the corpus, rejects every edge the check rejects (90 of 455 checks on cornetta), which then
+/// needs no check. Should the scan throw, the old order decides: the check, and the scan again
+/// (throwing again, as it did) only if the check passes.
 bool truly_same_parameter(const EdgeUse& use) {
+  const double limit = BRep_Tool::Tolerance(use.edge) * (1 - same_parameter_margin_rel);
+  auto scans_within = [&] {
+    for (const TopAbs_Orientation o : {TopAbs_FORWARD, TopAbs_REVERSED}) {
+      if (o == TopAbs_REVERSED && !BRep_Tool::IsClosed(use.edge, use.face)) break;
+      if (max_scanned_deviation(TopoDS::Edge(use.edge.Oriented(o)), use.face) > limit) return false;
+    }
+    return true;
+  };
+  std::optional<bool> scanned;  // empty: the scan threw
+  try {
+    scanned = scans_within();
+  } catch (const Standard_Failure&) {
+  }
+  if (scanned.has_value() && !*scanned) return false;
   BRepLib_CheckCurveOnSurface check(use.edge, use.face);
   check.Perform();
   if (!check.IsDone()) return false;
-  const double limit = BRep_Tool::Tolerance(use.edge) * (1 - same_parameter_margin_rel);
   if (check.MaxDistance() > limit) return false;
-  for (const TopAbs_Orientation o : {TopAbs_FORWARD, TopAbs_REVERSED}) {
-    if (o == TopAbs_REVERSED && !BRep_Tool::IsClosed(use.edge, use.face)) break;
-    if (max_scanned_deviation(TopoDS::Edge(use.edge.Oriented(o)), use.face) > limit) return false;
-  }
-  return true;
+  return scanned.has_value() || scans_within();
 }
 
 /// The intersector's tolerance, as BRepCheck_Wire::SelfIntersect uses it.
@@ -290,46 +308,6 @@ Key edge_key(const TopoDS_Edge& e, const gp_Pnt& model_centre, double size) {
   const gp_Pnt c = props.CentreOfMass();
   const double lq = size * order_quantum_rel;
   return {-q(props.Mass(), lq), q(c.Distance(model_centre), lq), q(c.X(), lq), q(c.Y(), lq), q(c.Z(), lq), 0};
-}
-
-/// Helper threads worth starting: the cores that the last minute's load average leaves idle.
-/// On a busy machine (or under `knotmark batch`, whose workers are processes) a second thread only
-/// shares the same time slice and costs a few per cent in contention (measured: load 6–9 on two
-/// cores, 4 % more CPU and no gain); the results are the same either way.
-std::size_t idle_cores() {
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  double load = 0;
-  if (::getloadavg(&load, 1) != 1) return 0;
-  const double idle = double(cores) - load;
-  return idle >= 1.0 ? std::size_t(idle) : 0;
-}
-
-/// Runs task(i) for every i in [0, n), each index once, on the caller's thread and up to one
-/// helper per idle core; the first exception (Standard_Failure included) is rethrown here after
-/// all stopped. The tasks only read the shape: OCCT 7.6 keeps evaluation caches in the adaptors
-/// each task builds, not in the shared geometry, and counts handle references atomically.
-void run_parallel(std::size_t n, const std::function<void(std::size_t)>& task) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr first_error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (std::size_t i; !failed && (i = next++) < n;) {
-      try {
-        task(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!first_error) first_error = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  const std::size_t helpers = n > 1 ? std::min(idle_cores(), n - 1) : 0;
-  std::vector<std::thread> threads;
-  for (std::size_t t = 0; t < helpers; ++t) threads.emplace_back(work);
-  work();
-  for (std::thread& t : threads) t.join();
-  if (first_error) std::rethrow_exception(first_error);
 }
 
 /// Indices 0..n-1 sorted by key, ties by index (exploration order; see docs/brep.md).
