@@ -13,7 +13,7 @@ namespace knotmark::corpus {
 inline const std::map<std::string, std::string>& corpus_known_defects() {
   static const std::map<std::string, std::string> defects = {
       {"occt__trj3_s1-id-203.stp",
-       "brep suite (every slot marked): OCCT's BRepGProp integrates the COVER's faces 41 and 45 wrongly, by 1.3e-8 and 1.4e-8 of the face at every eps down to 1e-14 (1.2e-9 of the model, noise 5e-10), while the marked faces integrate within 1e-13 and 6e-11 of an independent quadrature that gives cover = stego to 1e-15: BRepGProp_Gauss cuts the boundary integral only at a pcurve's own knots, with a Gauss order from its degree, and the cover's degree-3 hole pcurve crosses the C1 surface's knot lines inside its spans (docs/brep.md, 'Area drift of a marked face'); the pipeline's paired quadrature (check_marked_model) integrates cover and stego at the same boundary parameters and sees no drift (knotmark embed, 3 keys: 0 slots unmarked)"},
+       "pipeline suite, check (b) of the re-read file: OCCT's STEP reader rebuilds the marked file otherwise than the cover (area drift 1.1e-2, volume 3.3e-2, edge tolerance raised by 9.8e-3, boundary deviation 1.9e-5 of the model, while evaluation and projection agree to 5e-16; the brep suite's re-read shows the same figures, not asserted there); not diagnosed. The brep suite's in-memory area drift (BRepGProp missing knot-line crossings, 1.2e-9 before) is fixed since session 4 by check_mark's refined pcurves (6.2e-13), so the brep suite passes on this file"},
   };
   return defects;
 }
