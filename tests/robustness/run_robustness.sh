@@ -5,7 +5,8 @@
 #   tests/robustness/run_robustness.sh [BUILD_DIR] [MAX_BYTES]
 # BUILD_DIR defaults to build/; MAX_BYTES (default 1500000) leaves out larger files, and the
 # driver drops any file whose embed takes longer than MAX_EMBED seconds (environment, default 30),
-# to keep the run short on 2 cores. WORK (environment) keeps the per-file result files in that
+# to keep the run short on 2 cores; MIN_BYTES (environment, default 0) leaves out the files up to
+# that size. WORK (environment) keeps the per-file result files in that
 # folder instead of a temporary one, so that an interrupted run can still be reported:
 #   build/tests/robustness/knotmark-robustness report --out docs/ROBUSTNESS.md \
 #     --analysis tests/robustness/analysis.md "$WORK"/result-*.tsv
@@ -17,6 +18,7 @@ corpus="$root/../shared/corpus/files"
 cli="$build/app/knotmark"
 driver="$build/tests/robustness/knotmark-robustness"
 max_embed="${MAX_EMBED:-30}"
+min_bytes="${MIN_BYTES:-0}"   # environment: leave out the smaller files too (a run in two parts)
 if [ -n "${WORK:-}" ]; then
   work="$WORK"
   mkdir -p "$work"
@@ -30,7 +32,8 @@ fi
 
 eligible=()
 while IFS= read -r file; do
-  [ "$(stat -c %s "$file")" -le "$max_bytes" ] || continue
+  size="$(stat -c %s "$file")"
+  [ "$size" -le "$max_bytes" ] && [ "$size" -gt "$min_bytes" ] || continue
   payload="$("$cli" inspect "$file" --json 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["capacity"]["max_payload_bytes"])' 2>/dev/null || echo 0)"
   [ "$payload" -ge 16 ] && eligible+=("$file")
 done < <(find "$corpus" -maxdepth 1 -type f | sort)
