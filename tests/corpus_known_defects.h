@@ -12,8 +12,6 @@ namespace knotmark::corpus {
 
 inline const std::map<std::string, std::string>& corpus_known_defects() {
   static const std::map<std::string, std::string> defects = {
-      {"occt__trj3_s1-id-203.stp",
-       "pipeline suite, check (b) of the re-read file: OCCT's STEP reader rebuilds the marked file otherwise than the cover (area drift 1.1e-2, volume 3.3e-2, edge tolerance raised by 9.8e-3, boundary deviation 1.9e-5 of the model, while evaluation and projection agree to 5e-16; the brep suite's re-read shows the same figures, not asserted there); not diagnosed. The brep suite's in-memory area drift (BRepGProp missing knot-line crossings, 1.2e-9 before) is fixed since session 4 by check_mark's refined pcurves (6.2e-13), so the brep suite passes on this file"},
   };
   return defects;
 }

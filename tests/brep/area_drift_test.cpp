@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <BRepBuilderAPI_MakeEdge.hxx>
+#include <BRepCheck_Analyzer.hxx>
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
 #include <BRepGProp_Domain.hxx>
@@ -47,6 +48,7 @@
 #include <random>
 #include <vector>
 
+#include "fixtures.h"
 #include "brep/refine_pcurves.h"
 #include "knotmark/brep.h"
 
@@ -439,6 +441,28 @@ TEST(BrepAreaDrift, CheckMarkAgreesOnTheFaceWhereBRepGPropMisses) {
   std::printf("[area drift] check_mark: %s\n", check->summary().c_str());
   EXPECT_LE(check->area_drift_rel, 1e-10);
   EXPECT_TRUE(check->passed()) << check->summary();
+}
+
+// Given a B-spline tube whose seam crosses knot lines (v-knots inserted), as a FORWARD and as a
+// REVERSED face, When the measurement copy is made, Then both seam pcurves keep their sides: the
+// copy is valid and has the face's area (a swap turned the area of a reversed seam face negative:
+// occt__trj3_s1-id-203 read back from a marked file, face 42).
+TEST(BrepAreaDrift, RefinedSeamKeepsItsSidesOnAReversedFace) {
+  TopLoc_Location loc;
+  const TopoDS_Face tube = TopoDS::Face(closed_surface_face());
+  Handle(Geom_BSplineSurface) s = Handle(Geom_BSplineSurface)::DownCast(BRep_Tool::Surface(tube, loc)->Copy());
+  ASSERT_FALSE(s.IsNull());
+  for (double v : {5.0, 10.0, 15.0}) s->InsertVKnot(v, 1, 0.0);
+  double u1 = 0, u2 = 0, v1 = 0, v2 = 0;
+  s->Bounds(u1, u2, v1, v2);
+  const TopoDS_Face face = BRepBuilderAPI_MakeFace(s, u1, u2, v1, v2, 1e-7).Face();
+  for (const TopAbs_Orientation o : {TopAbs_FORWARD, TopAbs_REVERSED}) {
+    const TopoDS_Face f = TopoDS::Face(face.Oriented(o));
+    const TopoDS_Face copy = brep::knot_line_refined(f);
+    ASSERT_FALSE(copy.IsSame(f)) << "the seam crosses the v-knot lines: a copy was due";
+    EXPECT_TRUE(BRepCheck_Analyzer(copy).IsValid()) << "orientation " << int(o);
+    EXPECT_NEAR(area(copy), area(f), 1e-9 * area(f)) << "orientation " << int(o);
+  }
 }
 
 }  // namespace

@@ -186,6 +186,9 @@ TopoDS_Face knot_line_refined(const TopoDS_Face& face) {
     Handle(Geom2d_Curve) forward, reversed;  ///< reversed: only on a seam
     double first = 0, last = 0;
   };
+  // Read and written through the surface and its location, not the face: BRep_Tool's face
+  // overload flips the edge for a REVERSED face, BRep_Builder::UpdateEdge's does not, so a seam's
+  // two pcurves would come back swapped (the face's area then changes sign).
   std::vector<Refined> refined;
   TopTools_IndexedMapOfShape edges;
   TopExp::MapShapes(face, TopAbs_EDGE, edges);
@@ -193,14 +196,16 @@ TopoDS_Face knot_line_refined(const TopoDS_Face& face) {
     const TopoDS_Edge e = TopoDS::Edge(edges(i));
     Refined r;
     r.edge = i;
-    const Handle(Geom2d_Curve) forward = BRep_Tool::CurveOnSurface(TopoDS::Edge(e.Oriented(TopAbs_FORWARD)), face, r.first, r.last);
+    const Handle(Geom2d_Curve) forward =
+        BRep_Tool::CurveOnSurface(TopoDS::Edge(e.Oriented(TopAbs_FORWARD)), stored, loc, r.first, r.last);
     if (forward.IsNull()) continue;
     const Handle(Geom2d_Curve) new_forward = refined_at_knot_lines(forward, r.first, r.last, *surface);
     r.forward = new_forward.IsNull() ? forward : Handle(Geom2d_Curve)(new_forward);
     bool changed = !new_forward.IsNull();
-    if (BRep_Tool::IsClosed(e, face)) {
+    if (BRep_Tool::IsClosed(e, stored, loc)) {
       double f = 0, l = 0;
-      const Handle(Geom2d_Curve) reversed = BRep_Tool::CurveOnSurface(TopoDS::Edge(e.Oriented(TopAbs_REVERSED)), face, f, l);
+      const Handle(Geom2d_Curve) reversed =
+          BRep_Tool::CurveOnSurface(TopoDS::Edge(e.Oriented(TopAbs_REVERSED)), stored, loc, f, l);
       const Handle(Geom2d_Curve) new_reversed = refined_at_knot_lines(reversed, f, l, *surface);
       r.reversed = new_reversed.IsNull() ? reversed : Handle(Geom2d_Curve)(new_reversed);
       changed = changed || !new_reversed.IsNull();
@@ -214,13 +219,15 @@ TopoDS_Face knot_line_refined(const TopoDS_Face& face) {
   const TopoDS_Face out = TopoDS::Face(copy.Shape());
   TopTools_IndexedMapOfShape copied;
   TopExp::MapShapes(out, TopAbs_EDGE, copied);
+  TopLoc_Location out_loc;
+  const Handle(Geom_Surface)& out_surface = BRep_Tool::Surface(out, out_loc);
   BRep_Builder builder;
   for (const Refined& r : refined) {
     const TopoDS_Edge e = TopoDS::Edge(copied(r.edge).Oriented(TopAbs_FORWARD));
     const double tolerance = BRep_Tool::Tolerance(e);
-    if (r.reversed.IsNull()) builder.UpdateEdge(e, r.forward, out, tolerance);
-    else builder.UpdateEdge(e, r.forward, r.reversed, out, tolerance);
-    builder.Range(e, out, r.first, r.last);  // UpdateEdge takes the 3D curve's range
+    if (r.reversed.IsNull()) builder.UpdateEdge(e, r.forward, out_surface, out_loc, tolerance);
+    else builder.UpdateEdge(e, r.forward, r.reversed, out_surface, out_loc, tolerance);
+    builder.Range(e, out_surface, out_loc, r.first, r.last);  // UpdateEdge takes the 3D curve's range
   }
   return out;
 }
