@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -283,7 +284,13 @@ INSTANTIATE_TEST_SUITE_P(Files, VerifyAttackedCorpus,
                                            std::pair{"m5stack__Stamp_C6LoRa_SMD.step", "round8"},
                                            std::pair{"occt__ec_turbine-A.stp", "similarity"},
                                            std::pair{"occt__trj6_k1-td-214.stp", "round8"},
-                                           std::pair{"occt__trj6_k1-td-214.stp", "similarity"}));
+                                           std::pair{"occt__trj6_k1-td-214.stp", "similarity"}),
+                         [](const auto& param) {
+                           std::string name = std::string(param.param.first) + "_" + param.param.second;
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name;
+                         });
 
 TEST_F(VerifyAttacked, SampleOlderRecordFormatsStillVerify) {
   ASSERT_TRUE(mark(sample_model()));

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "sample_suite.h"
 #include "brep/face_print.h"
 #include "knotmark/knotmark.h"
 #include "knotmark/registry.h"
@@ -33,20 +34,11 @@ std::string read_text(const fs::path& p) {
 }
 void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
-class FaceVerdicts : public ::testing::Test {
+class FaceVerdicts : public test::SampleSuite<FaceVerdicts> {
+ public:
+  static constexpr const char* prefix = "knotmark-faces-";
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("knotmark-faces-" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-    const fs::path sample = *dir_ / "duct.step";
-    const std::string command = std::string("'") + KNOTMARK_SAMPLE_MODEL + "' '" + sample.string() + "' > /dev/null";
-    ASSERT_EQ(std::system(command.c_str()), 0);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path path(const std::string& name) { return *dir_ / name; }
 
   // The cover read from `in`, and `in` marked into `out`.
   static Cover mark(const fs::path& in, const fs::path& out) {
@@ -68,7 +60,6 @@ class FaceVerdicts : public ::testing::Test {
     EXPECT_TRUE(g) << g.error().message;
     return g ? *g : GeometryComparison{};
   }
-  static inline fs::path* dir_ = nullptr;
 };
 
 /// The first cover face on a plane that is the only face on its PLANE entity.
@@ -111,7 +102,7 @@ void expect_every_face_kept(const GeometryComparison& g, const Cover& cover) {
 }
 
 TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
-  const Cover cover = mark(path("duct.step"), path("marked.step"));
+  const Cover cover = mark(sample(), path("marked.step"));
   ASSERT_TRUE(cover.record.faces);
   const auto& faces = *cover.record.faces;
   ASSERT_EQ(faces.size(), 14u);  // 12 lofted B-spline sides, 2 planar caps
@@ -127,7 +118,7 @@ TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
     }
 
   // The cover against itself: all identical.
-  const GeometryComparison self = compare(path("duct.step"), cover);
+  const GeometryComparison self = compare(sample(), cover);
   EXPECT_EQ(self.faces.identical, faces.size());
 }
 
@@ -135,7 +126,7 @@ TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
 // fewer digits: most net fingerprints change), every face is still found the same by the
 // tolerant step, and no slotted net counts as added.
 TEST_F(FaceVerdicts, RoundedRealsChangeNoFace) {
-  const Cover cover = mark(path("duct.step"), path("marked-10.step"));
+  const Cover cover = mark(sample(), path("marked-10.step"));
   write_text(path("rounded.step"), test::round_reals(read_text(path("marked-10.step")), 10));
   ASSERT_NE(read_text(path("rounded.step")), read_text(path("marked-10.step")));
   const GeometryComparison g = compare(path("rounded.step"), cover);
@@ -146,7 +137,7 @@ TEST_F(FaceVerdicts, RoundedRealsChangeNoFace) {
 
 // The counts at the head of a B-spline print are the net's: degrees and pole counts, sorted.
 TEST_F(FaceVerdicts, BsplinePrintsCarryTheNetsDegreesAndPoleCounts) {
-  auto read = read_cover(path("duct.step"));
+  auto read = read_cover(sample());
   ASSERT_TRUE(read) << read.error().message;
   std::size_t checked = 0;
   for (const FacePrint& f : *read->record.faces) {
@@ -164,7 +155,7 @@ TEST_F(FaceVerdicts, BsplinePrintsCarryTheNetsDegreesAndPoleCounts) {
 }
 
 TEST_F(FaceVerdicts, RenumberedAndReorderedEntitiesChangeNoFace) {
-  const Cover cover = mark(path("duct.step"), path("marked-r.step"));
+  const Cover cover = mark(sample(), path("marked-r.step"));
   write_text(path("renumbered.step"), test::renumber_and_reverse(read_text(path("marked-r.step")), 100000));
   const GeometryComparison g = compare(path("renumbered.step"), cover);
   expect_every_face_kept(g, cover);
@@ -174,7 +165,7 @@ TEST_F(FaceVerdicts, RenumberedAndReorderedEntitiesChangeNoFace) {
 }
 
 TEST_F(FaceVerdicts, AMovedPlaneIsModifiedAndNothingElse) {
-  const Cover cover = mark(path("duct.step"), path("marked-m.step"));
+  const Cover cover = mark(sample(), path("marked-m.step"));
   const auto plane = lone_plane(cover.record);
   ASSERT_TRUE(plane);
   const FacePrint& p = (*cover.record.faces)[*plane];
@@ -197,7 +188,7 @@ TEST_F(FaceVerdicts, AMovedPlaneIsModifiedAndNothingElse) {
 }
 
 TEST_F(FaceVerdicts, ADeletedFaceIsMissing) {
-  const Cover cover = mark(path("duct.step"), path("marked-d.step"));
+  const Cover cover = mark(sample(), path("marked-d.step"));
   const auto plane = lone_plane(cover.record);
   ASSERT_TRUE(plane);
   write_text(path("deleted.step"), test::delete_face_on(read_text(path("marked-d.step")), (*cover.record.faces)[*plane].entity));
@@ -213,7 +204,7 @@ TEST_F(FaceVerdicts, ADeletedFaceIsMissing) {
 }
 
 TEST_F(FaceVerdicts, PrintsSurviveTheRegistryAndOldRecordsHaveNone) {
-  auto read = read_cover(path("duct.step"));
+  auto read = read_cover(sample());
   ASSERT_TRUE(read) << read.error().message;
   const CoverRecord& record = read->record;
   ASSERT_TRUE(record.faces);
@@ -249,7 +240,7 @@ TEST_F(FaceVerdicts, PrintsSurviveTheRegistryAndOldRecordsHaveNone) {
   ASSERT_TRUE(loaded);
   EXPECT_FALSE(loaded->faces);
   old.record = *loaded;
-  const GeometryComparison g = compare(path("duct.step"), old);
+  const GeometryComparison g = compare(sample(), old);
   EXPECT_FALSE(g.faces_compared);
   EXPECT_TRUE(g.face_list.empty());
   EXPECT_TRUE(g.same_geometry());

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "sample_suite.h"
 #include "knotmark/knotmark.h"
 #include "step/occt_reader.h"
 #include "step/part21.h"
@@ -81,21 +82,11 @@ class ThreadCap {
   std::optional<std::string> old_;
 };
 
-class Reread : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("knotmark-reread-" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-    const std::string command = std::string("'") + KNOTMARK_SAMPLE_MODEL + "' '" + sample().string() + "' > /dev/null";
-    ASSERT_EQ(std::system(command.c_str()), 0);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path sample() { return *dir_ / "duct.step"; }
-  static fs::path path(const std::string& name) { return *dir_ / name; }
+class Reread : public test::SampleSuite<Reread> {
+ public:
+  static constexpr const char* prefix = "knotmark-reread-";
 
+ protected:
   /// Given a file and a key, When it is embedded once with the re-read beside the check and once
   /// after it, Then the two outputs are byte-identical, with identical summaries, and no scratch
   /// file is left beside them.
@@ -133,16 +124,13 @@ class Reread : public ::testing::Test {
     EXPECT_EQ(one->check.summary, two->check.summary);
     EXPECT_EQ(one->reread_verified, verify_reread);
     EXPECT_EQ(two->reread_verified, verify_reread);
-    for (const auto& entry : fs::directory_iterator(*dir_))
+    for (const auto& entry : fs::directory_iterator(folder()))
       EXPECT_NE(entry.path().filename().string().rfind(".knotmark-", 0), 0u) << "left behind: " << entry.path();
     expect_same_read(sequential);
     std::cout << in.filename().string() << ", key seed " << seed << ": " << one->slots << " slots, "
               << one->slots_unmarked << " unmarked, outputs identical\n";
   }
-
-  static fs::path* dir_;
 };
-fs::path* Reread::dir_ = nullptr;
 
 TEST_F(Reread, FromMemoryIsTheFilesRead) { expect_same_read(sample()); }
 

@@ -11,6 +11,7 @@
 #include <random>
 #include <unistd.h>
 
+#include "sample_suite.h"
 #include "brep/embed_model.h"
 #include "knotmark/brep.h"
 #include "knotmark/knotmark.h"
@@ -69,24 +70,13 @@ void expect_exact(const fs::path& in, const fs::path& out, bool with_properties 
   EXPECT_LE(c.volume_drift_rel, std::max(1e-10, 2 * c.volume_noise_rel)) << c.summary();
 }
 
-class WetPaper : public ::testing::Test {
+class WetPaper : public test::SampleSuite<WetPaper> {
+ public:
+  static constexpr const char* prefix = "knotmark-wet-";
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("knotmark-wet-" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-    const std::string command = std::string("'") + KNOTMARK_SAMPLE_MODEL + "' '" + sample().string() + "' > /dev/null";
-    ASSERT_EQ(std::system(command.c_str()), 0);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
   void TearDown() override { brep::set_check_fault_for_testing({}); }
-  static fs::path sample() { return *dir_ / "duct.step"; }
-  static fs::path path(const std::string& name) { return *dir_ / name; }
-  static fs::path* dir_;
 };
-fs::path* WetPaper::dir_ = nullptr;
 
 TEST_F(WetPaper, AFaceThatFailsWhenMarkedKeepsItsPrimitivesUnmarked) {
   const std::uint64_t seed = std::random_device{}();
@@ -133,7 +123,7 @@ TEST_F(WetPaper, TooManyFailingSlotsRefuseWithNothingWritten) {
   EXPECT_EQ(summary.error().code, Errc::low_redundancy) << summary.error().message;
   EXPECT_NE(summary.error().message.find("left unmarked"), std::string::npos) << summary.error().message;
   EXPECT_FALSE(fs::exists(out));
-  for (const auto& entry : fs::directory_iterator(*dir_))  // no probe or temporary file either
+  for (const auto& entry : fs::directory_iterator(folder()))  // no probe or temporary file either
     EXPECT_EQ(entry.path().filename().string().rfind(".knotmark", 0), std::string::npos) << entry.path();
 }
 
