@@ -704,14 +704,18 @@ Result<Model> discover(const TopoDS_Shape& shape, const OffsetCode& code) {
   GProp_GProps whole;
   const int nf = faces.Extent();
   std::vector<FaceMeasure> measures(static_cast<std::size_t>(nf));
-  // Index 0 the whole model (the longest task first), then the curves, then the faces.
-  run_parallel(1 + to_check.size() + measures.size(), [&](std::size_t i) {
-    if (i == 0) BRepGProp::SurfaceProperties(shape, whole);
-    else if (i <= to_check.size()) curve_check(*to_check[i - 1]);
-    else {
-      const std::size_t f = i - 1 - to_check.size();
-      measures[f] = face_measure(TopoDS::Face(faces(int(f) + 1)));
+  // Two groups, each on one thread: the curve tests, and the surface integrals. Not one queue of
+  // small tasks: BRepLib_CheckCurveOnSurface's target function opens an OCCT error handler per
+  // evaluation, and OCCT 7.6 keeps those on one mutex-guarded list, so two threads in curve tests
+  // at once wait on each other (perf on cornetta: a fifth of the samples in that lock, +45 % CPU,
+  // no gain in wall time).
+  run_parallel(2, [&](std::size_t group) {
+    if (group == 0) {
+      for (Candidate* c : to_check) curve_check(*c);
+      return;
     }
+    BRepGProp::SurfaceProperties(shape, whole);
+    for (std::size_t f = 0; f < measures.size(); ++f) measures[f] = face_measure(TopoDS::Face(faces(int(f) + 1)));
   });
   const gp_Pnt centre = whole.Mass() > 0 ? whole.CentreOfMass() : gp_Pnt();
   // The largest offset of the code must be reachable from the reference knot.
