@@ -33,16 +33,10 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
-#include <cstdlib>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <map>
-#include <mutex>
 #include <numeric>
 #include <optional>
-#include <thread>
 
 #include "brep/model.h"
 #include "brep/occt_guard.h"
@@ -433,6 +427,11 @@ Placement placement_of(const TopLoc_Location& loc) {
   return m;
 }
 
+/// Appends `m` unless `list` holds it already (first seen first).
+void add_distinct(std::vector<Placement>& list, const Placement& m) {
+  if (std::find(list.begin(), list.end(), m) == list.end()) list.push_back(m);
+}
+
 }  // namespace
 
 void record_instances(const TopoDS_Shape& shape, Model& model) {
@@ -447,16 +446,14 @@ void record_instances(const TopoDS_Shape& shape, Model& model) {
     auto it = owner.find(located.TShape().get());
     if (it == owner.end()) return;
     const Placement m = placement_of(located.Location());
-    auto& list = instances[it->second];
-    if (std::find(list.begin(), list.end(), m) == list.end()) list.push_back(m);
-    if (distinct.size() < 2 && std::find(distinct.begin(), distinct.end(), m) == distinct.end()) distinct.push_back(m);
+    add_distinct(instances[it->second], m);
+    if (distinct.size() < 2) add_distinct(distinct, m);
   };
   // TopExp::MapShapes keeps every located occurrence (same TShape, other location) apart.
   TopTools_IndexedMapOfShape faces, edges;
   TopExp::MapShapes(shape, TopAbs_FACE, faces);
   TopExp::MapShapes(shape, TopAbs_EDGE, edges);
-  for (int i = 1; i <= faces.Extent(); ++i)
-    add(faces(i));
+  for (int i = 1; i <= faces.Extent(); ++i) add(faces(i));
   for (int i = 1; i <= edges.Extent(); ++i) add(edges(i));
   if (distinct.size() < 2) return;  // a single part: its frame is the model's, up to one location
   for (std::size_t i = 0; i < instances.size(); ++i) model.survey.record.primitives[i].instances = std::move(instances[i]);
@@ -472,9 +469,7 @@ StegoNets all_nets(const TopoDS_Shape& shape) {
   TopExp::MapShapes(shape, TopAbs_EDGE, edges);
   std::map<const TopoDS_TShape*, std::vector<Placement>> placed_at;  // located occurrences
   auto note_placement = [&](const TopoDS_Shape& located) {
-    auto& list = placed_at[located.TShape().get()];
-    const Placement m = placement_of(located.Location());
-    if (std::find(list.begin(), list.end(), m) == list.end()) list.push_back(m);
+    add_distinct(placed_at[located.TShape().get()], placement_of(located.Location()));
   };
   for (int i = 1; i <= faces.Extent(); ++i) note_placement(faces(i));
   for (int i = 1; i <= edges.Extent(); ++i) note_placement(edges(i));
@@ -509,8 +504,7 @@ StegoNets all_nets(const TopoDS_Shape& shape) {
     for (const auto& o : *owners) {
       std::vector<Placement> all;
       for (const TopoDS_Shape& s : o)
-        for (const Placement& m : placed_at[s.TShape().get()])
-          if (std::find(all.begin(), all.end(), m) == all.end()) all.push_back(m);
+        for (const Placement& m : placed_at[s.TShape().get()]) add_distinct(all, m);
       nets.placements.push_back(std::move(all));
     }
   return nets;
