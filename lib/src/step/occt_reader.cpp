@@ -152,13 +152,20 @@ Result<void> init_occt() {
 
 namespace {
 
-/// What read_step does after the reader loaded the text: file information, the transfer of every
-/// root (with the reader's shape healing) and the entity maps. `name` names the text in errors.
-Result<ReadModel> transfer(STEPControl_Reader& reader, const std::string& name) {
-  ReadModel out;
+/// What every reader does once the text is loaded: the file information and a root to transfer.
+Result<void> read_header(STEPControl_Reader& reader, ReadModel& out, const std::string& name) {
   out.info = file_info(reader);
   out.info.roots = reader.NbRootsForTransfer();
-  if (out.info.roots == 0 || reader.TransferRoots() == 0 || reader.NbShapes() == 0)
+  if (out.info.roots == 0) return fail(Errc::no_shape, name + ": the file holds no transferable shape");
+  return {};
+}
+
+/// What read_step does after the reader loaded the text: read_header, the transfer of every root
+/// (with the reader's shape healing) and the entity maps. `name` names the text in errors.
+Result<ReadModel> transfer(STEPControl_Reader& reader, const std::string& name) {
+  ReadModel out;
+  if (auto ok = read_header(reader, out, name); !ok) return Unexpected(ok.error());
+  if (reader.TransferRoots() == 0 || reader.NbShapes() == 0)
     return fail(Errc::no_shape, name + ": the file holds no transferable shape");
   out.shape = reader.OneShape();
   if (out.shape.IsNull()) return fail(Errc::no_shape, name + ": the file holds no shape");
@@ -194,9 +201,7 @@ Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
     Result<void> header;
     // What the plain reader's transfer() does, split around the XDE transfer.
     auto after_read = [&](STEPControl_Reader& reader) {
-      out.info = file_info(reader);
-      out.info.roots = reader.NbRootsForTransfer();
-      if (out.info.roots == 0) header = fail(Errc::no_shape, name + ": the file holds no transferable shape");
+      header = read_header(reader, out, name);
       return bool(header);
     };
     const XdeModule& module = xde_module();
