@@ -62,22 +62,6 @@ double max_distance(const std::vector<Point3>& a, const std::vector<Point3>& b) 
   return d;
 }
 
-bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t index) {
-  if (r.kind == PrimitiveKind::curve) {
-    if (index < nets.surfaces.size()) return false;
-    const auto& c = nets.curves[index - nets.surfaces.size()];
-    return c->Degree() == r.u.degree && std::size_t(c->NbPoles()) == r.u.pole_count();
-  }
-  if (index >= nets.surfaces.size()) return false;
-  const auto& s = nets.surfaces[index];
-  const RepeatedRows rep = repeated_rows(*s);
-  const std::pair<int, std::size_t> a{s->UDegree(), std::size_t(s->NbUPoles() - int(rep.u))},
-      b{s->VDegree(), std::size_t(s->NbVPoles() - int(rep.v))};
-  const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count() - std::size_t(r.repeated_u)},
-      rb{r.v.degree, r.v.pole_count() - std::size_t(r.repeated_v)};
-  return (a == ra && b == rb) || (a == rb && b == ra);
-}
-
 unsigned symmetry_bits(PrimitiveKind kind, unsigned k) {
   return kind == PrimitiveKind::surface ? k : (k == 0 ? 0u : 2u);
 }
@@ -382,6 +366,22 @@ Occurrences occurrences_of(const CoverRecord& record, const std::vector<std::opt
 }
 
 }  // namespace
+
+bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t index) {
+  if (r.kind == PrimitiveKind::curve) {
+    if (index < nets.surfaces.size()) return false;
+    const auto& c = nets.curves[index - nets.surfaces.size()];
+    return c->Degree() == r.u.degree && std::size_t(c->NbPoles()) == r.u.pole_count();
+  }
+  if (index >= nets.surfaces.size()) return false;
+  const auto& s = nets.surfaces[index];
+  const RepeatedRows rep = repeated_rows(*s);
+  const std::pair<int, std::size_t> a{s->UDegree(), std::size_t(s->NbUPoles() - int(rep.u))},
+      b{s->VDegree(), std::size_t(s->NbVPoles() - int(rep.v))};
+  const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count() - std::size_t(r.repeated_u)},
+      rb{r.v.degree, r.v.pole_count() - std::size_t(r.repeated_v)};
+  return (a == ra && b == rb) || (a == rb && b == ra);
+}
 
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice,
                                         std::size_t* choices, std::optional<Similarity>* registration) {

@@ -123,6 +123,9 @@ struct StegoNets {
   /// PrimitiveRecord::instances), for matching an assembly in the model's frame.
   std::vector<std::vector<std::array<double, 12>>> placements;
 };
+/// Whether net `index` of `nets` (surfaces, then curves) has the kind, degrees and pole counts of
+/// `r` (without repeated rows; a surface's directions in either order).
+bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t index);
 /// PrimitiveRecord::anchor of a set of unlocated faces or edges.
 std::array<double, 3> anchor_of(const std::vector<TopoDS_Shape>& shapes);
 /// Every B-spline surface and curve of `shape` (each handle once), markable or not.

@@ -934,24 +934,11 @@ Registration registration_of(const brep::Similarity& t) {
 /// structure of `r` and sample poles within `tol` of its record, seen through `to_cover`.
 std::optional<std::uint8_t> samples_agree(const PrimitiveRecord& r, const brep::StegoNets& nets, std::size_t i,
                                           const brep::Similarity& to_cover, double tol) {
+  if (!brep::same_structure(r, nets, i)) return std::nullopt;
   const bool surface = i < nets.surfaces.size();
-  if (surface != (r.kind == PrimitiveKind::surface)) return std::nullopt;
   for (unsigned bits = 0; bits < (surface ? 8u : 4u); bits += surface ? 1u : 2u) {
-    std::vector<std::array<double, 3>> samples;
-    if (surface) {
-      const Geom_BSplineSurface& g = *nets.surfaces[i];
-      const brep::RepeatedRows rep = brep::repeated_rows(g);
-      const std::pair<int, std::size_t> a{g.UDegree(), std::size_t(g.NbUPoles() - int(rep.u))},
-          b{g.VDegree(), std::size_t(g.NbVPoles() - int(rep.v))};
-      const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count() - std::size_t(r.repeated_u)},
-          rb{r.v.degree, r.v.pole_count() - std::size_t(r.repeated_v)};
-      if (!((a == ra && b == rb) || (a == rb && b == ra))) return std::nullopt;
-      samples = brep::samples_under(g, bits);
-    } else {
-      const Geom_BSplineCurve& c = *nets.curves[i - nets.surfaces.size()];
-      if (c.Degree() != r.u.degree || std::size_t(c.NbPoles()) != r.u.pole_count()) return std::nullopt;
-      samples = brep::samples_under(c, bits);
-    }
+    const std::vector<std::array<double, 3>> samples =
+        surface ? brep::samples_under(*nets.surfaces[i], bits) : brep::samples_under(*nets.curves[i - nets.surfaces.size()], bits);
     if (samples.size() != r.sample_poles.size()) continue;
     bool all_near = true;
     for (std::size_t k = 0; k < samples.size() && all_near; ++k) {
