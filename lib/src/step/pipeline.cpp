@@ -1144,6 +1144,10 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
   auto problems = [](const GeometryComparison& g) {
     return g.missing + g.added + g.faces.modified + g.faces.missing + g.faces.added;
   };
+  auto nets = occt::guarded("listing the suspect's nets", [&]() -> Result<brep::StegoNets> {
+    return brep::all_nets(SuspectAccess::shape(suspect));
+  });
+  if (!nets) return Unexpected(nets.error());
   std::optional<GeometryComparison> best;
   std::size_t choices = 1;
   for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
@@ -1151,8 +1155,7 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     std::vector<Verdict> twin_verdicts = verdict;  // twins paired by their slots (pair_twin_primitives)
     std::optional<brep::Similarity> registration;
     auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
-      const brep::StegoNets nets = brep::all_nets(SuspectAccess::shape(suspect));
-      compare_unmarked_nets(cover.record, nets, code, choice, &choices, twin_verdicts, out, registration);
+      compare_unmarked_nets(cover.record, *nets, code, choice, &choices, twin_verdicts, out, registration);
       return {};
     });
     if (!nets_ok) return Unexpected(nets_ok.error());
