@@ -444,7 +444,8 @@ struct PairedRule {
 };
 
 Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const brep::Model* marked,
-                        std::vector<brep::FaceBlame>* blame, const PairedRule* paired = nullptr) {
+                        std::vector<brep::FaceBlame>* blame, const PairedRule* paired = nullptr,
+                        const std::function<void()>& after_validity = {}) {
   return occt::guarded("check_mark", [&]() -> Result<MarkCheck> {
     if (cover.IsNull() || stego.IsNull()) return fail(Errc::invalid_argument, "check_mark: null shape");
     MarkCheck c;
@@ -506,32 +507,37 @@ Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, co
     };
     const TopoDS_Shape checked0 = corresponds ? TopoDS_Shape(faces_compound(changed0)) : cover;
     const TopoDS_Shape checked1 = corresponds ? TopoDS_Shape(faces_compound(changed1)) : stego;
-    c.valid_before = BRepCheck_Analyzer(checked0).IsValid();
-    const BRepCheck_Analyzer after(checked1);
-    c.valid_after = after.IsValid();
-    std::vector<bool> faulty(changed1.size(), false);  // by the test hook
-    std::string faults;
-    if (corresponds && check_fault())
-      for (std::size_t k = 0; k < changed1.size(); ++k) {
-        const int index = f1.FindIndex(changed1[k]);
-        if (!check_fault()(index)) continue;
-        faulty[k] = true;
-        c.valid_after = false;
-        faults += "FACE " + std::to_string(index) + ": test fault; ";
-      }
-    if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
     // Attribution only on a failure, so a passing check costs nothing more.
     const bool attribute = blame && marked && corresponds;
     std::optional<brep::PrimitivesOfFaces> primitives_of;
-    if (attribute && c.valid_before && !c.valid_after) primitives_of.emplace(*marked);
-    if (primitives_of)
-      for (std::size_t k = 0; k < changed1.size(); ++k) {
-        const std::string failures = faulty[k] ? std::string("test fault") : face_failures(after, changed1[k]);
-        if (failures.empty()) continue;
-        const int index = f1.FindIndex(changed1[k]);
-        blame->push_back({brep::FaceBlame::Kind::invalid, index, "face " + std::to_string(index) +
-                          " invalid when marked (" + failures + ")", (*primitives_of)(changed1[k])});
-      }
+    {
+      // The analyzer keeps a result, with adaptors, for every sub-shape it checked (tens of MB on
+      // a large model): it lives only while validity and its attribution need it.
+      c.valid_before = BRepCheck_Analyzer(checked0).IsValid();
+      const BRepCheck_Analyzer after(checked1);
+      c.valid_after = after.IsValid();
+      std::vector<bool> faulty(changed1.size(), false);  // by the test hook
+      std::string faults;
+      if (corresponds && check_fault())
+        for (std::size_t k = 0; k < changed1.size(); ++k) {
+          const int index = f1.FindIndex(changed1[k]);
+          if (!check_fault()(index)) continue;
+          faulty[k] = true;
+          c.valid_after = false;
+          faults += "FACE " + std::to_string(index) + ": test fault; ";
+        }
+      if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
+      if (attribute && c.valid_before && !c.valid_after) primitives_of.emplace(*marked);
+      if (primitives_of)
+        for (std::size_t k = 0; k < changed1.size(); ++k) {
+          const std::string failures = faulty[k] ? std::string("test fault") : face_failures(after, changed1[k]);
+          if (failures.empty()) continue;
+          const int index = f1.FindIndex(changed1[k]);
+          blame->push_back({brep::FaceBlame::Kind::invalid, index, "face " + std::to_string(index) +
+                            " invalid when marked (" + failures + ")", (*primitives_of)(changed1[k])});
+        }
+    }
+    if (after_validity) after_validity();
 
     // Area and volume: the totals at OCCT's fixed Gauss order (they are only the denominators),
     // the changed faces by the paired rule where it applies, else adaptively on both sides;
@@ -848,12 +854,12 @@ Result<MarkCheck> check_mark(const TopoDS_Shape& cover, const TopoDS_Shape& steg
 
 Result<MarkCheck> brep::check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Model& marked,
                                            std::span<const MobiusMap> maps, std::vector<FaceBlame>* blame,
-                                           AreaIntegrator integrator) {
+                                           AreaIntegrator integrator, const std::function<void()>& after_validity) {
   if (maps.size() != marked.survey.record.slots.size())
     return fail(Errc::invalid_argument, "check_marked_model: " + std::to_string(maps.size()) + " maps for " +
                                             std::to_string(marked.survey.record.slots.size()) + " slots");
   const PairedRule rule{maps};
-  return check(cover, stego, &marked, blame, integrator == AreaIntegrator::paired ? &rule : nullptr);
+  return check(cover, stego, &marked, blame, integrator == AreaIntegrator::paired ? &rule : nullptr, after_validity);
 }
 
 }  // namespace knotmark

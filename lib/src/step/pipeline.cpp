@@ -18,14 +18,19 @@
 #include <sodium.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <future>
 #include <map>
 #include <numbers>
 #include <optional>
 #include <set>
 #include <unistd.h>
+#if defined(__GLIBC__)
+#include <malloc.h>  // malloc_trim
+#endif
 
 #include "brep/embed_model.h"
 #include "brep/face_print.h"
@@ -72,13 +77,51 @@ CoverFingerprint fingerprint_of(const CoverRecord& record) {
 
 /// A STEP file read once: its text, its shape and the primitives that can be marked in both.
 struct Loaded {
-  step::Part21File file;
+  step::Part21File file;                ///< empty while released (release_text)
   step::References refs;                ///< of `file`, for eligibility and for the splice
   step::ReadModel read;
   brep::Model model;                    ///< only the primitives whose entity we can rewrite
   std::vector<std::uint64_t> entity_of; ///< per primitive of `model`: its STEP entity #id
   std::string hash;
+  bool text_released = false;
 };
+
+/// Frees the load's text, its instance index and its references (about four times the file's
+/// size), which after the load only the splice reads: a marking attempt releases them once its
+/// splice is made, before OCCT's re-read of the marked text allocates its own model.
+void release_text(Loaded& l) {
+  // Moved out and destroyed: a move assignment from an empty file would keep the text's buffer
+  // (libstdc++'s std::string keeps its capacity when the source is short).
+  { const step::Part21File released = std::move(l.file); }
+  l.file = step::Part21File{};
+  l.refs = step::References(l.file);  // of the empty file: no referrers
+  l.text_released = true;
+}
+
+/// The load's text again, from the file, for a further attempt's splice. Errors: io_error (the
+/// file cannot be read, or its bytes are no longer those loaded), parse_error as load.
+Result<void> restore_text(Loaded& l, const fs::path& path) {
+  if (!l.text_released) return {};
+  auto bytes = step::read_bytes(path);
+  if (!bytes) return Unexpected(bytes.error());
+  if (hex_hash(*bytes) != l.hash) return fail(Errc::io_error, path.string() + ": changed while it was being marked");
+  auto file = step::scan(std::move(*bytes));
+  if (!file) return fail(file.error().code, path.string() + ": " + file.error().message);
+  l.file = std::move(*file);
+  l.refs = step::References(l.file);
+  l.text_released = false;
+  return {};
+}
+
+/// Gives the pages of freed heap memory back to the system. glibc keeps what a thread frees in
+/// that thread's arena, where only that arena's allocations reuse it: the re-read on a helper
+/// thread allocates in another arena, so what the main thread freed before (the cover's read,
+/// the check's analyzers) would otherwise stay resident beside it and add to the peak.
+void return_free_pages() {
+#ifdef __GLIBC__
+  ::malloc_trim(0);
+#endif
+}
 
 std::uint64_t entity_id(const step::ReadModel& read, const brep::Primitive& p) {
   if (p.kind == PrimitiveKind::surface) {
@@ -211,6 +254,9 @@ Result<Loaded> load(const fs::path& path, const OffsetCode& code, bool xde = fal
     keep_spliceable(l);
     note_unmarked_nets(l);
     note_face_prints(l);
+    // The entity maps served the three steps above; nothing reads them after the load.
+    l.read.face_surface_id.Clear();
+    l.read.edge_curve_id.Clear();
     return l;
   });
 }
@@ -451,14 +497,6 @@ struct Probed {
   step::ReadModel reread;
 };
 
-Result<Probed> splice_and_reread(const Loaded& l, const Marking& marking, const EmbedReport& report, const std::string& name) {
-  auto spliced = splice(l, marking, report);
-  if (!spliced) return Unexpected(spliced.error());
-  auto reread = step::read_step_text(spliced->bytes, name);
-  if (!reread) return Unexpected(reread.error());
-  return Probed{std::move(*spliced), std::move(*reread)};
-}
-
 /// What one marking attempt leaves for the next, or for the output.
 struct Attempt {
   std::optional<TopoDS_Shape> spare;  ///< an unmarked copy of the shape (the check's cover)
@@ -482,9 +520,22 @@ Result<EmbedReport> mark_once(Loaded& l, const Marking& marking, const MarkOptio
   auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
   if (!report) return Unexpected(report.error());
   const bool reexport = options.mode == MarkOptions::Mode::reexport;
-  // The splice and its re-read need only the report, so on an idle core (brep::Helpers) they run
-  // beside the check; otherwise the deferred task runs after it, as it always did. Either way the
-  // results are the same and are looked at in the same order.
+  // The splice needs only the report and the load's text; it is made first, so that the text can
+  // be released before the check's analyzers and the re-read, the two largest allocations of an
+  // embed after the cover's read. Its outcome is looked at after the check's, as before.
+  std::optional<Result<Spliced>> spliced;
+  if (!reexport) {
+    spliced = splice(l, marking, *report);
+    release_text(l);
+  }
+  // The re-read needs only the marked text. With an idle core (brep::Helpers) the check runs on a
+  // helper thread and the re-read here, beside it, from the point where the check's analyzers are
+  // freed (after_validity; the integrals and comparisons that follow allocate little): the two
+  // largest allocations of an embed after the cover's read then do not overlap, and the re-read
+  // reuses the memory this thread freed (glibc keeps what a thread frees in that thread's arena).
+  // Without one, the re-read runs after the check, as it always did. Either way the results are
+  // the same and are looked at in the same order: a failed check wins over anything the re-read
+  // finds.
   //
   // Thread safety (DESIGN rule 8 forbids two STEP translations at once, not a translation beside
   // geometry work): the re-read is the process's only translation while it runs (the cover's
@@ -500,27 +551,55 @@ Result<EmbedReport> mark_once(Loaded& l, const Marking& marking, const MarkOptio
   // called only by GeomTools::GetReal (text BRep reading) and TKernel's string-to-real helpers
   // (TCollection_AsciiString::RealValue, Bnd_Box/gp_Trsf::InitFromJson), which the check never
   // uses; the messenger is imported by TKShHealing and TKXSBase, which only the translator runs.
-  // Handles are counted atomically. The splice reads the load's text, the marking's record and
-  // the report's maps, which the check only reads too.
+  // Handles are counted atomically. The re-read reads only the spliced bytes, which nothing
+  // writes while it runs; the check writes only its result and `at.blame`, read after it ends.
+  const bool probe = spliced && *spliced;
+  std::optional<Result<step::ReadModel>> read;
+  auto reread = [&] { read = step::read_step_text((*spliced)->bytes, out.string()); };
+  auto run_check = [&](const std::function<void()>& after_validity) {
+    return brep::check_marked_model(*cover_shape, l.read.shape, marking.model, report->maps, &at.blame,
+                                    AreaIntegrator::paired, after_validity);
+  };
+  std::optional<Result<MarkCheck>> check;
   std::optional<brep::Helpers> helper;
-  std::future<Result<Probed>> probe;
-  if (!reexport) {
-    helper.emplace(1);
-    probe = std::async(helper->count() ? std::launch::async : std::launch::deferred,
-                       [&l, &marking, &out, maps = &*report] { return splice_and_reread(l, marking, *maps, out.string()); });
+  if (probe) helper.emplace(1);
+  if (helper && helper->count()) {
+    return_free_pages();  // what the cover's read freed here, before the helper's arena grows
+    std::promise<void> validity_decided;
+    auto checking = std::async(std::launch::async, [&] {
+      bool signalled = false;  // written by this thread only
+      auto decided = [&] {
+        if (!signalled) validity_decided.set_value();
+        signalled = true;
+      };
+      try {
+        // The analyzers' pages, in this thread's arena, go back before the re-read allocates.
+        auto c = run_check([&] { return_free_pages(); decided(); });
+        decided();  // a check that ended before its integrals
+        return c;
+      } catch (...) {
+        decided();
+        throw;
+      }
+    });
+    validity_decided.get_future().wait();
+    if (checking.wait_for(std::chrono::seconds(0)) != std::future_status::ready) reread();
+    check = checking.get();
+  } else {
+    check = run_check({});
   }
-  auto check = brep::check_marked_model(*cover_shape, l.read.shape, marking.model, report->maps, &at.blame);
-  if (!check) return Unexpected(check.error());
-  at.check = *check;
-  if (!accepted(*check)) return fail(Errc::internal, "the marked shape failed its exactness check: " + check->summary());
+  if (!*check) return Unexpected(check->error());
+  at.check = **check;
+  if (!accepted(**check)) return fail(Errc::internal, "the marked shape failed its exactness check: " + (*check)->summary());
   if (reexport) return report;
-  auto probed = probe.get();
-  if (!probed) return Unexpected(probed.error());
-  at.blame = brep::reread_topology_blame(*cover_shape, l.read.shape, probed->reread.shape, marking.model);
+  if (!*spliced) return Unexpected(spliced->error());
+  if (!read) reread();
+  if (!*read) return Unexpected(read->error());
+  at.blame = brep::reread_topology_blame(*cover_shape, l.read.shape, (*read)->shape, marking.model);
   if (!at.blame.empty())
     return fail(Errc::internal, "OCCT's read of the marked file heals " + std::to_string(at.blame.size()) +
                                     " marked face(s) otherwise than the cover's: " + at.blame.front().why);
-  at.probed = std::move(*probed);
+  at.probed = Probed{std::move(**spliced), std::move(**read)};
   return report;
 }
 
@@ -590,6 +669,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
 
   EmbedSummary summary;
   summary.cover = cover_of(l, in);
+  summary.bytes_in = l.file.bytes().size();  // before an attempt releases the text
   summary.slots = record.slots.size();
   auto robustness = knotmark::robustness(summary.slots, payload.size(), options.codec);
   if (!robustness) return Unexpected(robustness.error());
@@ -620,6 +700,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
       if (moved) {
         l.read.shape = *spare;
         l.model = std::move(*moved);
+        if (auto ok = restore_text(l, in); !ok) return Unexpected(ok.error());
       } else {
         auto again = load(in, options.code, reexport);
         if (!again) return Unexpected(again.error());
@@ -681,13 +762,13 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
     written = std::move(probed->spliced);
     reread = std::move(probed->reread);
   } else {
+    if (auto ok = restore_text(l, in); !ok) return Unexpected(ok.error());
     auto spliced = splice(l, marking, *marked);
     if (!spliced) return Unexpected(spliced.error());
     written = std::move(*spliced);
   }
   summary.instances_rewritten = written.rewritten;
   summary.instances_appended = written.appended;
-  summary.bytes_in = l.file.bytes().size();
   summary.bytes_out = written.bytes.size();
   summary.output_hash = hex_hash(written.bytes);
 
