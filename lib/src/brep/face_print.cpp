@@ -439,6 +439,44 @@ std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_siz
   return out;
 }
 
+std::vector<PrintedFace> print_face_instances(
+    const TopoDS_Shape& shape, double model_size,
+    const std::function<std::optional<Similarity>(const FacePlacement&)>& to_part) {
+  const Quantizer q{(model_size > 0 ? model_size : 1.0) * face_quantum_rel};
+  TopTools_IndexedMapOfShape located;
+  TopExp::MapShapes(shape, TopAbs_FACE, located);
+  std::vector<PrintedFace> out;
+  // (face TShape, motion) -> its print in `out`: the instances of an unmoved assembly share one.
+  std::map<std::pair<const TopoDS_TShape*, std::array<double, 13>>, std::size_t> printed;
+  for (int i = 1; i <= located.Extent(); ++i) {
+    const gp_Trsf at = located(i).Location().Transformation();
+    FacePlacement m{};
+    for (int r = 1; r <= 3; ++r)
+      for (int c = 1; c <= 4; ++c) m[std::size_t((r - 1) * 4 + c - 1)] = at.Value(r, c);
+    const std::optional<Similarity> t = to_part(m);
+    std::array<double, 13> key{};
+    if (t) {
+      key[0] = t->scale;
+      for (std::size_t r = 0; r < 3; ++r) {
+        for (std::size_t c = 0; c < 3; ++c) key[1 + 3 * r + c] = t->rotation[r][c];
+        key[10 + r] = t->shift[r];
+      }
+    }
+    const TopoDS_Face face = TopoDS::Face(located(i).Located(TopLoc_Location()));
+    auto [it, fresh] = printed.emplace(std::pair{face.TShape().get(), key}, out.size());
+    if (!fresh) {
+      out.push_back(out[it->second]);
+      continue;
+    }
+    const std::optional<gp_Trsf> motion = t ? std::optional<gp_Trsf>(trsf_of(*t)) : std::nullopt;
+    PrintedFace f{face, {}};
+    describe_surface(face, q, model_size, motion, f.print);
+    describe_boundary(face, q, motion, f.print);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
 bool same_parameters(const FacePrint& cover, const FacePrint& suspect) {
   if (cover.parameters == suspect.parameters) return true;
   const Ints& a = cover.parameter_values;

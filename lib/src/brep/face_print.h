@@ -6,7 +6,9 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
+#include <array>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -35,6 +37,18 @@ Handle(Geom_BSplineSurface) closed_form(const Geom_BSplineSurface& s, double tol
 /// Throws Standard_Failure (callers are guarded).
 std::vector<PrintedFace> print_faces(const TopoDS_Shape& shape, double model_size,
                                      const std::optional<Similarity>& to_cover = std::nullopt);
+
+/// A face's location in the model as a row-major 3×4 placement (as PrimitiveRecord::instances).
+using FacePlacement = std::array<double, 12>;
+
+/// One print per located face of `shape` (every assembly instance apart, `instances` 1), in
+/// exploration order: occurrence k is printed from its unlocated face, moved by
+/// `to_part(location of occurrence k)` (the suspect's instance seen in the cover's frame of its
+/// part; nullopt: as it is). Occurrences of one face with the same motion are printed once.
+/// Throws Standard_Failure (callers are guarded).
+std::vector<PrintedFace> print_face_instances(
+    const TopoDS_Shape& shape, double model_size,
+    const std::function<std::optional<Similarity>(const FacePlacement&)>& to_part);
 
 /// The parameterizations of two prints of the same surface agree: equal parameter hashes, or
 /// (both with parameter values) equal counts and values within the face tolerance.

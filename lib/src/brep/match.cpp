@@ -319,6 +319,7 @@ struct SuspectOccurrences {
   StegoNets nets;  ///< handles repeated per location, anchors placed; surfaces first, as StegoNets
   std::vector<std::vector<std::vector<Point3>>> samples;
   std::vector<std::size_t> net;  ///< occurrence -> index into the suspect's nets
+  std::vector<std::size_t> placement;  ///< occurrence -> index into that net's placements
 };
 SuspectOccurrences suspect_occurrences(const SuspectNets& suspect) {
   constexpr std::array<double, 12> identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
@@ -326,7 +327,9 @@ SuspectOccurrences suspect_occurrences(const SuspectNets& suspect) {
   SuspectOccurrences o;
   for (std::size_t i = 0; i < suspect.size(); ++i) {
     const bool listed = i < nets.placements.size() && !nets.placements[i].empty();
-    for (const auto& m : listed ? nets.placements[i] : std::vector<std::array<double, 12>>{identity}) {
+    const std::vector<std::array<double, 12>> where = listed ? nets.placements[i] : std::vector{identity};
+    for (std::size_t at = 0; at < where.size(); ++at) {
+      const std::array<double, 12>& m = where[at];
       if (suspect.is_surface(i)) o.nets.surfaces.push_back(nets.surfaces[i]);
       else o.nets.curves.push_back(nets.curves[i - nets.surfaces.size()]);
       o.nets.anchors.push_back(placed(m, nets.anchors[i]));
@@ -336,6 +339,7 @@ SuspectOccurrences suspect_occurrences(const SuspectNets& suspect) {
         for (const Point3& q : set) o.samples.back().back().push_back(placed(m, q));
       }
       o.net.push_back(i);
+      o.placement.push_back(at);
     }
   }
   return o;
@@ -347,25 +351,49 @@ SuspectOccurrences suspect_occurrences(const SuspectNets& suspect) {
 struct Occurrences {
   CoverRecord record;
   std::vector<std::size_t> primitive;
+  std::vector<std::size_t> instance;  ///< index into the primitive's instances
 };
 Occurrences occurrences_of(const CoverRecord& record, const std::vector<std::optional<Match>>& out) {
   Occurrences o;
   o.record.model_size = record.model_size;
   for (std::size_t p = 0; p < record.primitives.size(); ++p) {
     if (out[p]) continue;
-    for (const auto& m : record.primitives[p].instances) {
+    for (std::size_t at = 0; at < record.primitives[p].instances.size(); ++at) {
+      const auto& m = record.primitives[p].instances[at];
       PrimitiveRecord r = record.primitives[p];
       r.instances.clear();
       for (Point3& q : r.sample_poles) q = placed(m, q);
       r.anchor = placed(m, r.anchor);
       o.record.primitives.push_back(std::move(r));
       o.primitive.push_back(p);
+      o.instance.push_back(at);
     }
   }
   return o;
 }
 
 }  // namespace
+
+Similarity similarity_of(const std::array<double, 12>& m) {
+  Similarity t;
+  t.scale = std::hypot(m[0], m[4], m[8]);
+  for (std::size_t r = 0; r < 3; ++r) {
+    for (std::size_t c = 0; c < 3; ++c) t.rotation[r][c] = m[4 * r + c] / t.scale;
+    t.shift[r] = m[4 * r + 3];
+  }
+  return t;
+}
+
+Similarity compose(const Similarity& a, const Similarity& b) {
+  Similarity t;
+  t.scale = a.scale * b.scale;
+  for (std::size_t r = 0; r < 3; ++r)
+    for (std::size_t c = 0; c < 3; ++c)
+      t.rotation[r][c] = a.rotation[r][0] * b.rotation[0][c] + a.rotation[r][1] * b.rotation[1][c] +
+                         a.rotation[r][2] * b.rotation[2][c];
+  t.shift = a.apply(b.shift);
+  return t;
+}
 
 bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t index) {
   if (r.kind == PrimitiveKind::curve) {
@@ -384,8 +412,10 @@ bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t
 }
 
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice,
-                                        std::size_t* choices, std::optional<Similarity>* registration) {
+                                        std::size_t* choices, std::optional<Similarity>* registration,
+                                        std::vector<InstancePair>* instances) {
   if (choices != nullptr) *choices = 1;
+  if (instances != nullptr) instances->clear();
   if (registration != nullptr) registration->reset();
   const std::size_t n = nets.surfaces.size() + nets.curves.size();
   std::vector<NetPrint> prints(n);
@@ -435,7 +465,11 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
     for (std::size_t w = 0; w < world_out.size(); ++w) {
       if (!world_out[w]) continue;
       Match m = std::move(*world_out[w]);
-      m.stego_index = placed.net[m.stego_index];
+      const std::size_t occurrence = m.stego_index;
+      m.stego_index = placed.net[occurrence];
+      if (instances != nullptr)
+        instances->push_back({world.primitive[w], world.instance[w], m.stego_index, placed.placement[occurrence],
+                              m.stego_orientations});
       used[m.stego_index] = true;
       if (!out[world.primitive[w]]) out[world.primitive[w]] = std::move(m);
     }

@@ -123,6 +123,18 @@ struct StegoNets {
   /// PrimitiveRecord::instances), for matching an assembly in the model's frame.
   std::vector<std::vector<std::array<double, 12>>> placements;
 };
+/// Instance `instance` (index into PrimitiveRecord::instances) of record primitive `primitive`,
+/// found at suspect net `stego_index` under that net's placement `placement` (index into
+/// StegoNets::placements; 0 for a net without placements, which sits where it is).
+struct InstancePair {
+  std::size_t primitive = 0, instance = 0, stego_index = 0, placement = 0;
+  std::vector<std::uint8_t> orientations;  ///< as Match::stego_orientations
+};
+/// A placement (row-major 3×4, as PrimitiveRecord::instances) as a similarity; its scale is the
+/// length of its first column (an assembly location is rigid, scale 1).
+Similarity similarity_of(const std::array<double, 12>& placement);
+/// a ∘ b: first b, then a.
+Similarity compose(const Similarity& a, const Similarity& b);
 /// Whether net `index` of `nets` (surfaces, then curves) has the kind, degrees and pole counts of
 /// `r` (without repeated rows; a surface's directions in either order).
 bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t index);
@@ -138,9 +150,14 @@ StegoNets all_nets(const TopoDS_Shape& shape);
 /// suspect is registered first in the model's frame, each occurrence of a primitive expected at
 /// T · L_i, and the registration is then that of the model's frame; a primitive matches the first
 /// of its occurrences found (the mark is the same in every copy).
+///
+/// `instances`, when given, receives every assembly occurrence that the model-frame pass paired
+/// (all of them, not only the first per primitive), so that verify can count a primitive's other
+/// instances as present and learn where the suspect's instances sit in the cover.
 std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNets& nets, std::size_t choice = 0,
                                         std::size_t* choices = nullptr,
-                                        std::optional<Similarity>* registration = nullptr);
+                                        std::optional<Similarity>* registration = nullptr,
+                                        std::vector<InstancePair>* instances = nullptr);
 
 }  // namespace knotmark::brep
 

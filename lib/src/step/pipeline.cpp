@@ -858,50 +858,6 @@ void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std
   }
 }
 
-// `to_cover`: the registration of a moved suspect, undone before printing its faces.
-void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector<PrimitiveVerdict>& primitives,
-                   const std::optional<brep::Similarity>& to_cover, GeometryComparison& out) {
-  const std::vector<FacePrint>& cover_faces = *cover.record.faces;
-  const step::ReadModel& read = SuspectAccess::read(suspect);
-  std::vector<FacePrint> suspect_faces;
-  for (brep::PrintedFace& f : brep::print_faces(read.shape, cover.record.model_size, to_cover)) {
-    if (const int* id = read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
-    suspect_faces.push_back(std::move(f.print));
-  }
-  out.faces_compared = true;
-  for (const brep::FacePair& pair : brep::match_faces(cover_faces, suspect_faces)) {
-    FaceComparison c;
-    c.cover_face = pair.cover;
-    c.suspect_face = pair.suspect;
-    const FacePrint* a = pair.cover ? &cover_faces[*pair.cover] : nullptr;
-    const FacePrint* b = pair.suspect ? &suspect_faces[*pair.suspect] : nullptr;
-    c.kind = a ? a->kind : b->kind;
-    c.cover_entity = a ? a->entity : 0;
-    c.suspect_entity = b ? b->entity : 0;
-    if (!b) {
-      c.verdict = FaceVerdict::missing;
-      c.why = "no face of the suspect there";
-    } else if (!a) {
-      c.verdict = FaceVerdict::added;
-      c.why = pair.why;
-    } else if (!pair.same) {
-      c.verdict = FaceVerdict::modified;
-      c.why = pair.why;
-    } else {
-      judge_same_face(*a, *b, primitives, c);
-    }
-    FaceCounts& n = out.faces;
-    switch (c.verdict) {
-      case FaceVerdict::identical: ++n.identical; break;
-      case FaceVerdict::reparameterized: ++n.reparameterized; break;
-      case FaceVerdict::modified: ++n.modified; break;
-      case FaceVerdict::missing: ++n.missing; break;
-      case FaceVerdict::added: ++n.added; break;
-    }
-    out.face_list.push_back(std::move(c));
-  }
-}
-
 /// How far a registration may move the cover's anchors and still be no motion: the net matching's
 /// tolerance (match.cpp's match_tolerance_rel).
 constexpr double no_motion_rel = 1e-5;
@@ -1043,6 +999,212 @@ std::optional<brep::StegoNets> alternative_forms(const brep::StegoNets& nets, co
   return any ? std::optional<brep::StegoNets>(std::move(out)) : std::nullopt;
 }
 
+using Placement = std::array<double, 12>;
+
+/// How far two placements' entries may differ and be the same location: rotation entries of 1,
+/// translations as a fraction of the model size (a location re-read from 17-digit reals is
+/// exact to ~1e-15; the matcher's own tolerance is 1e-5).
+constexpr double same_place_rel = 1e-7;
+
+bool same_place(const Placement& a, const Placement& b, double size) {
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (std::abs(a[k] - b[k]) > (k % 4 == 3 ? same_place_rel * size : same_place_rel)) return false;
+  return true;
+}
+
+/// Where the suspect's assembly instances lie in the cover. A suspect net or face placed at L' in
+/// the suspect's model is L_i · g in the cover's model (T the registration, cover → suspect), so
+/// its own geometry g' is seen in the cover's frame of its part as L_i⁻¹ · T⁻¹ · L' · g'. L_i, the
+/// cover instance it is, is learned from the instances that brep::match paired in the model's
+/// frame; a placement with none learned (a part without a paired net) is taken to be where a
+/// moved copy keeps it: L_i = L' (BRepBuilderAPI_Transform and the STEP writer keep an instance's
+/// location and move its geometry by L⁻¹·T·L), unless the learned ones say that the suspect's
+/// part geometry is the cover's (the motion went into the locations, L' = T · L_i).
+struct InstanceFrames {
+  brep::Similarity to_cover;  ///< T⁻¹ (identity without registration)
+  std::vector<std::pair<Placement, Placement>> cover_of;  ///< suspect placement -> cover location
+  bool geometry_moved = true;  ///< for placements with none learned: L_i = L' (else L' = T · L_i)
+
+  brep::Similarity to_part(const Placement& at) const {
+    const brep::Similarity model = brep::compose(to_cover, brep::similarity_of(at));  // T⁻¹ · L'
+    for (const auto& [suspect, cover] : cover_of)
+      if (suspect == at) return brep::compose(brep::similarity_of(cover).inverse(), model);
+    return geometry_moved ? brep::compose(brep::similarity_of(at).inverse(), model) : brep::Similarity{};
+  }
+};
+
+/// The frames of an assembly suspect from the instances paired by brep::match. A suspect
+/// placement that holds two different cover locations (an assembly flattened into one frame, as
+/// IGES does) is left to the default.
+InstanceFrames frames_of(const CoverRecord& record, const brep::StegoNets& nets,
+                         const std::vector<brep::InstancePair>& pairs, const std::optional<brep::Similarity>& registration) {
+  InstanceFrames f;
+  if (registration) f.to_cover = registration->inverse();
+  const double size = record.model_size > 0 ? record.model_size : 1.0;
+  std::vector<Placement> conflicting;
+  std::size_t kept = 0, baked = 0;
+  for (const brep::InstancePair& p : pairs) {
+    if (p.primitive >= record.primitives.size() || p.instance >= record.primitives[p.primitive].instances.size()) continue;
+    if (p.stego_index >= nets.placements.size() || p.placement >= nets.placements[p.stego_index].size()) continue;
+    const Placement& at = nets.placements[p.stego_index][p.placement];
+    const Placement& cover = record.primitives[p.primitive].instances[p.instance];
+    kept += same_place(at, cover, size);
+    // The motion in the location: T⁻¹ · L' is L_i.
+    const brep::Similarity back = brep::compose(f.to_cover, brep::similarity_of(at));
+    const brep::Similarity c = brep::similarity_of(cover);
+    bool in_location = std::abs(back.scale - c.scale) <= same_place_rel;
+    for (std::size_t r = 0; r < 3 && in_location; ++r) {
+      in_location = std::abs(back.shift[r] - c.shift[r]) <= same_place_rel * size;
+      for (std::size_t k = 0; k < 3; ++k) in_location = in_location && std::abs(back.rotation[r][k] - c.rotation[r][k]) <= same_place_rel;
+    }
+    baked += in_location;
+    if (std::find(conflicting.begin(), conflicting.end(), at) != conflicting.end()) continue;
+    auto known = std::find_if(f.cover_of.begin(), f.cover_of.end(), [&](const auto& e) { return e.first == at; });
+    if (known == f.cover_of.end()) {
+      f.cover_of.emplace_back(at, cover);
+    } else if (!same_place(known->second, cover, size)) {
+      conflicting.push_back(at);
+      f.cover_of.erase(known);
+    }
+  }
+  f.geometry_moved = kept >= baked;
+  return f;
+}
+
+/// Whether every slot of record primitive `k` fits a Möbius map on net `i` in one of `orientations`.
+bool slots_read(const CoverRecord& record, std::size_t k, const brep::StegoNets& nets, std::size_t i,
+                const std::vector<std::uint8_t>& orientations, const OffsetCode& code) {
+  for (const SlotRecord& slot : record.slots) {
+    if (slot.primitive != k) continue;
+    const bool fits = std::any_of(orientations.begin(), orientations.end(), [&](std::uint8_t o) {
+      return bool(brep::read_direction(record.primitives[k], slot_direction(slot), nets, i, o, code));
+    });
+    if (!fits) return false;
+  }
+  return true;
+}
+
+/// The instances of an assembly's slotted primitives other than the one its slots were read on
+/// (brep::match reads the first found): each must carry the mark too, or the primitive is
+/// modified (one instance's knots or weights changed).
+void judge_other_instances(const CoverRecord& record, const brep::StegoNets& nets, const OffsetCode& code,
+                           const std::vector<brep::InstancePair>& instances,
+                           const std::vector<std::optional<brep::Match>>& matches, std::vector<PrimitiveVerdict>& verdicts) {
+  for (const brep::InstancePair& p : instances) {
+    if (p.primitive >= verdicts.size() || !matches[p.primitive] || matches[p.primitive]->stego_index == p.stego_index) continue;
+    if (!slots_read(record, p.primitive, nets, p.stego_index, p.orientations, code))
+      verdicts[p.primitive] = std::max(verdicts[p.primitive], PrimitiveVerdict::modified);
+  }
+}
+
+/// Unpaired suspect nets of an assembly seen in their part's frame (InstanceFrames): a net whose
+/// sample poles agree with a primitive or unmarked net of `all` (within the matcher's tolerance)
+/// is another instance of it, not an added net, and an unmarked net so found is not missing. A
+/// slotted primitive takes the net only if every one of its slots fits a Möbius map there; one
+/// that the matcher left without a net (a tie) is then reparameterized. A net that agrees with a
+/// slotted primitive on which some slot fits no map, and with nothing else, is that primitive's
+/// instance, modified. `verdicts` covers the slotted primitives, the first of `all`.
+void pair_placed_nets(const CoverRecord& all, const CoverRecord& record, const brep::StegoNets& nets,
+                      const InstanceFrames& frames, const OffsetCode& code,
+                      std::vector<std::optional<brep::Match>>& matches, std::vector<bool>& paired,
+                      std::vector<PrimitiveVerdict>& verdicts) {
+  const double tol = no_motion_rel * (all.model_size > 0 ? all.model_size : 1.0);
+  constexpr Placement identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  for (std::size_t i = 0; i < paired.size(); ++i) {
+    if (paired[i]) continue;
+    const bool listed = i < nets.placements.size() && !nets.placements[i].empty();
+    std::optional<std::size_t> unreadable;  // a slotted primitive whose samples agree, no slot map
+    for (const Placement& at : listed ? nets.placements[i] : std::vector<Placement>{identity}) {
+      const brep::Similarity to_part = frames.to_part(at);
+      for (std::size_t k = 0; k < all.primitives.size() && !paired[i]; ++k) {
+        const auto bits = samples_agree(all.primitives[k], nets, i, to_part, tol);
+        if (!bits) continue;
+        if (k < verdicts.size()) {
+          if (!slots_read(record, k, nets, i, {*bits}, code)) {
+            unreadable = k;
+            continue;
+          }
+          if (verdicts[k] == PrimitiveVerdict::missing) verdicts[k] = PrimitiveVerdict::reparameterized;
+        }
+        paired[i] = true;
+        if (!matches[k]) matches[k] = brep::Match{i, {*bits}, false};
+      }
+      if (paired[i]) break;
+    }
+    if (!paired[i] && unreadable) {
+      paired[i] = true;
+      verdicts[*unreadable] = PrimitiveVerdict::modified;
+      if (!matches[*unreadable]) matches[*unreadable] = brep::Match{i, {}, false};
+    }
+  }
+}
+
+// `to_cover`: the registration of a moved suspect, undone before printing its faces. With
+// `frames` (an assembly), every instance is compared on its own: a cover face placed N times is
+// N faces, and each suspect face is printed in its part's frame (InstanceFrames).
+void compare_faces(const Suspect& suspect, const Cover& cover, const std::vector<PrimitiveVerdict>& primitives,
+                   const std::optional<brep::Similarity>& to_cover, const InstanceFrames* frames,
+                   GeometryComparison& out) {
+  const std::vector<FacePrint>& recorded = *cover.record.faces;
+  std::vector<FacePrint> cover_faces;
+  std::vector<std::size_t> recorded_index;  // cover_faces -> recorded
+  if (frames) {
+    for (std::size_t k = 0; k < recorded.size(); ++k)
+      for (std::uint32_t n = 0; n < std::max(recorded[k].instances, 1u); ++n) {
+        cover_faces.push_back(recorded[k]);
+        cover_faces.back().instances = 1;
+        recorded_index.push_back(k);
+      }
+  } else {
+    cover_faces = recorded;
+    for (std::size_t k = 0; k < recorded.size(); ++k) recorded_index.push_back(k);
+  }
+  const step::ReadModel& read = SuspectAccess::read(suspect);
+  std::vector<FacePrint> suspect_faces;
+  std::vector<brep::PrintedFace> printed =
+      frames ? brep::print_face_instances(read.shape, cover.record.model_size,
+                                          [&](const brep::FacePlacement& at) -> std::optional<brep::Similarity> {
+                                            return frames->to_part(at);
+                                          })
+             : brep::print_faces(read.shape, cover.record.model_size, to_cover);
+  for (brep::PrintedFace& f : printed) {
+    if (const int* id = read.face_surface_id.Seek(step::topology_key(f.face))) f.print.entity = std::uint64_t(*id);
+    suspect_faces.push_back(std::move(f.print));
+  }
+  out.faces_compared = true;
+  for (const brep::FacePair& pair : brep::match_faces(cover_faces, suspect_faces)) {
+    FaceComparison c;
+    if (pair.cover) c.cover_face = recorded_index[*pair.cover];
+    c.suspect_face = pair.suspect;
+    const FacePrint* a = pair.cover ? &cover_faces[*pair.cover] : nullptr;
+    const FacePrint* b = pair.suspect ? &suspect_faces[*pair.suspect] : nullptr;
+    c.kind = a ? a->kind : b->kind;
+    c.cover_entity = a ? a->entity : 0;
+    c.suspect_entity = b ? b->entity : 0;
+    if (!b) {
+      c.verdict = FaceVerdict::missing;
+      c.why = "no face of the suspect there";
+    } else if (!a) {
+      c.verdict = FaceVerdict::added;
+      c.why = pair.why;
+    } else if (!pair.same) {
+      c.verdict = FaceVerdict::modified;
+      c.why = pair.why;
+    } else {
+      judge_same_face(*a, *b, primitives, c);
+    }
+    FaceCounts& n = out.faces;
+    switch (c.verdict) {
+      case FaceVerdict::identical: ++n.identical; break;
+      case FaceVerdict::reparameterized: ++n.reparameterized; break;
+      case FaceVerdict::modified: ++n.modified; break;
+      case FaceVerdict::missing: ++n.missing; break;
+      case FaceVerdict::added: ++n.added; break;
+    }
+    out.face_list.push_back(std::move(c));
+  }
+}
+
 // The suspect's B-spline nets, printed at the cover's scale, against every net the cover had
 // (those with slots and those without): one of the cover's unmarked nets that the suspect lacks
 // is missing, a suspect net in neither is added. A net that the matcher paired with a slotted
@@ -1052,7 +1214,8 @@ std::optional<brep::StegoNets> alternative_forms(const brep::StegoNets& nets, co
 // `choice` selects among equally good registrations (brep::match), `*choices` receives their number.
 void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& nets, const OffsetCode& code,
                            std::size_t choice, std::size_t* choices, std::vector<PrimitiveVerdict>& verdicts,
-                           GeometryComparison& out, std::optional<brep::Similarity>& registration) {
+                           GeometryComparison& out, std::optional<brep::Similarity>& registration,
+                           std::optional<InstanceFrames>& frames) {
   const bool detailed = std::all_of(record.unmarked_nets.begin(), record.unmarked_nets.end(),
                                     [](const NetRecord& n) { return !n.sample_poles.empty(); });
   CoverRecord all = record;
@@ -1071,10 +1234,12 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
       p.anchor = n.anchor;
       all.primitives.push_back(std::move(p));
     }
-  std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, choice, choices, &registration);
+  std::vector<brep::InstancePair> instances;
+  std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, choice, choices, &registration, &instances);
   std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
   for (const auto& m : matches)
     if (m) paired[m->stego_index] = true;
+  for (const brep::InstancePair& p : instances) paired[p.stego_index] = true;  // a primitive's other instances
   pair_twin_primitives(record, nets, code, registration, matches, paired, verdicts);
   if (detailed) {
     pair_ambiguous_nets(all, record.primitives.size(), nets, registration, matches, paired);
@@ -1086,6 +1251,12 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
     for (bool periodic : {true, false})
       if (auto other = alternative_forms(nets, paired, periodic, closure))
         pair_ambiguous_nets(all, record.primitives.size(), *other, registration, matches, paired);
+  }
+  frames.reset();
+  if (std::any_of(record.primitives.begin(), record.primitives.end(), [](const PrimitiveRecord& p) { return !p.instances.empty(); })) {
+    frames = frames_of(record, nets, instances, registration);
+    judge_other_instances(record, nets, code, instances, matches, verdicts);
+    pair_placed_nets(detailed ? all : record, record, nets, *frames, code, matches, paired, verdicts);
   }
   std::multiset<Fingerprint> suspect_nets;
   const double size = record.model_size;
@@ -1154,8 +1325,9 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     GeometryComparison out;
     std::vector<Verdict> twin_verdicts = verdict;  // twins paired by their slots (pair_twin_primitives)
     std::optional<brep::Similarity> registration;
+    std::optional<InstanceFrames> frames;  // an assembly: faces compared per instance
     auto nets_ok = occt::guarded("comparing nets", [&]() -> Result<void> {
-      compare_unmarked_nets(cover.record, *nets, code, choice, &choices, twin_verdicts, out, registration);
+      compare_unmarked_nets(cover.record, *nets, code, choice, &choices, twin_verdicts, out, registration, frames);
       return {};
     });
     if (!nets_ok) return Unexpected(nets_ok.error());
@@ -1167,7 +1339,8 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
     if (cover.record.faces) {
       auto faces = occt::guarded("comparing faces", [&]() -> Result<void> {
         compare_faces(suspect, cover, twin_verdicts,
-                      registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt, out);
+                      registration ? std::optional<brep::Similarity>(registration->inverse()) : std::nullopt,
+                      frames ? &*frames : nullptr, out);
         return {};
       });
       if (!faces) return Unexpected(faces.error());
