@@ -12,6 +12,7 @@
 
 #include "knotmark/brep.h"
 #include "run.h"
+#include "shape_edits.h"
 #include "step/occt_reader.h"
 
 namespace knotmark::testing {
@@ -21,32 +22,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 json parse(const Ran& r) { return json::parse(r.out); }
-
-// The marked file read with plain OCCT is the original's shape to the exactness bounds: every
-// surface and curve by evaluation and by projection within 1e-12 of the model size, the same
-// topology, validity and tolerances, and area and volume within 1e-10 or, where OCCT's adaptive
-// integrator cannot resolve that, within twice its own noise on the cover (docs/pipeline.md).
-// The pcurve boundary figure is not asked for here: on re-read OCCT recomputes the pcurves on
-// planes from the (reparameterized) 3D curves by approximation.
-void expect_same_shape(const fs::path& original, const fs::path& marked) {
-  auto cover = step::read_step(original);
-  auto stego = step::read_step(marked);
-  ASSERT_TRUE(cover && stego);
-  auto check = check_mark(cover->shape, stego->shape);
-  ASSERT_TRUE(check) << check.error().message;
-  const MarkCheck& c = *check;
-  SCOPED_TRACE(c.summary());
-  EXPECT_EQ(c.valid_before, c.valid_after);
-  EXPECT_EQ(c.faces_before, c.faces_after);
-  EXPECT_EQ(c.edges_before, c.edges_after);
-  EXPECT_EQ(c.vertices_before, c.vertices_after);
-  EXPECT_LE(c.max_tolerance_raise, 0.0);
-  EXPECT_EQ(c.primitives_unmatched, 0u);
-  EXPECT_LE(c.max_eval_deviation_rel, 1e-12);
-  EXPECT_LE(c.max_projection_deviation_rel, 1e-12);
-  EXPECT_LE(c.area_drift_rel, std::max(1e-10, 2 * c.area_noise_rel));
-  EXPECT_LE(c.volume_drift_rel, std::max(1e-10, 2 * c.volume_noise_rel));
-}
 
 class Cli : public ::testing::Test {
  protected:

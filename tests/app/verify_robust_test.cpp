@@ -11,13 +11,12 @@
 #include <cstdio>
 #include <fstream>
 #include <numbers>
-#include <regex>
 
 #include "attacks.h"
 #include "knotmark/knotmark.h"
 #include "knotmark/registry.h"
 #include "run.h"
-#include "step/face_edits.h"
+#include "shape_edits.h"
 
 namespace knotmark::testing {
 namespace {
@@ -33,32 +32,6 @@ void attack(const std::string& id, const fs::path& marked, const fs::path& origi
   ASSERT_NE(a, nullptr) << id;
   auto done = a->apply({marked, original, 1}, out);
   ASSERT_TRUE(done) << id << ": " << done.error().message;
-}
-
-/// One control point of the B-spline surface #surface (the middle one of its list) moved by
-/// `distance` along x, through a new CARTESIAN_POINT so that no other user of the old one moves.
-std::string move_one_pole(std::string text, std::uint64_t surface, double distance) {
-  const test::Span s = test::instance(text, surface);
-  const std::vector<std::uint64_t> refs = test::references(text, s);
-  std::vector<std::uint64_t> poles;
-  for (std::uint64_t r : refs) {
-    const test::Span p = test::instance(text, r);
-    if (text.substr(p.begin, p.end - p.begin).find("CARTESIAN_POINT") != std::string::npos) poles.push_back(r);
-  }
-  if (poles.empty()) throw std::runtime_error("#" + std::to_string(surface) + " has no control points");
-  const std::uint64_t point = poles[poles.size() / 2];
-  const test::Span pt = test::instance(text, point);
-  const std::string body = text.substr(pt.begin, pt.end - pt.begin);
-  std::smatch m;
-  const std::regex xyz(R"(\(\s*([-+0-9.EeDd]+)\s*,\s*([-+0-9.EeDd]+)\s*,\s*([-+0-9.EeDd]+)\s*\))");
-  if (!std::regex_search(body, m, xyz)) throw std::runtime_error("cannot read " + body);
-  const std::uint64_t fresh = test::max_id(text) + 1;
-  char line[256];
-  std::snprintf(line, sizeof line, "#%llu = CARTESIAN_POINT('',(%.17E,%.17E,%.17E));",
-                static_cast<unsigned long long>(fresh), std::stod(m[1]) + distance, std::stod(m[2]), std::stod(m[3]));
-  test::replace_reference(text, test::instance(text, surface), point, fresh);
-  test::append_instance(text, line);
-  return text;
 }
 
 /// The verify report of `suspect` against `cover_file` (or the registry `db`), expecting `code`.
