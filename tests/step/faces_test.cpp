@@ -85,15 +85,26 @@ std::size_t count(const GeometryComparison& g, FaceVerdict v) {
   return std::size_t(std::count_if(g.face_list.begin(), g.face_list.end(), [&](const FaceComparison& f) { return f.verdict == v; }));
 }
 
+// The faces verify compares: of an assembly (instance locations in the record), every instance
+// of a part face on its own; else one per part face.
+std::size_t compared_faces(const Cover& cover) {
+  const auto& p = cover.record.primitives;
+  if (std::none_of(p.begin(), p.end(), [](const PrimitiveRecord& r) { return !r.instances.empty(); }))
+    return cover.record.faces->size();
+  std::size_t n = 0;
+  for (const FacePrint& f : *cover.record.faces) n += f.instances;
+  return n;
+}
+
 // Given a marked copy, every face is identical or reparameterized only.
 void expect_every_face_kept(const GeometryComparison& g, const Cover& cover) {
   ASSERT_TRUE(g.faces_compared);
   ASSERT_TRUE(cover.record.faces);
-  EXPECT_EQ(g.faces.identical + g.faces.reparameterized, cover.record.faces->size());
+  EXPECT_EQ(g.faces.identical + g.faces.reparameterized, compared_faces(cover));
   EXPECT_EQ(g.faces.modified, 0u);
   EXPECT_EQ(g.faces.missing, 0u);
   EXPECT_EQ(g.faces.added, 0u);
-  EXPECT_EQ(g.face_list.size(), cover.record.faces->size());
+  EXPECT_EQ(g.face_list.size(), compared_faces(cover));
   EXPECT_TRUE(g.same_geometry());
   for (const FaceComparison& f : g.face_list)
     if (f.verdict != FaceVerdict::identical && f.verdict != FaceVerdict::reparameterized)
@@ -347,8 +358,9 @@ TEST_F(FaceVerdictsOnARealFile, MarkedMovedAndDeleted) {
 }
 
 // Given an assembly whose parts are used several times (pyocccore as1: 31 of 53 part faces in up
-// to 8 instances), a marked copy keeps every face, and a copy with one instance fewer (its
-// CONTEXT_DEPENDENT_SHAPE_REPRESENTATION deleted) has that part's faces modified, nothing missing.
+// to 8 instances, 160 faces in the model), a marked copy keeps every instance's faces, and a copy
+// with one instance fewer (its CONTEXT_DEPENDENT_SHAPE_REPRESENTATION deleted) has that instance's
+// faces missing (each instance is compared on its own), none modified or added.
 TEST_F(FaceVerdictsOnARealFile, AnAssemblyWithOneInstanceFewer) {
   const fs::path file = fs::path(KNOTMARK_CORPUS_DIR) / "pyocccore__as1-oc-214.stp";
   if (!fs::exists(file)) GTEST_SKIP() << "corpus file absent: " << file;
@@ -365,14 +377,13 @@ TEST_F(FaceVerdictsOnARealFile, AnAssemblyWithOneInstanceFewer) {
   text.erase(begin, end - begin);
   write_text(path("as1-fewer.step"), text);
   const GeometryComparison g = compare(path("as1-fewer.step"), cover);
-  EXPECT_GT(g.faces.modified, 0u);
-  EXPECT_EQ(g.faces.missing + g.faces.added, 0u);
-  for (const FaceComparison& f : g.face_list) {
-    if (f.verdict != FaceVerdict::modified) continue;
-    const std::uint32_t n = faces[*f.cover_face].instances;
-    EXPECT_GT(n, 1u);
-    EXPECT_EQ(f.why, "assembly instances " + std::to_string(n) + " -> " + std::to_string(n - 1));
-  }
+  EXPECT_GT(g.faces.missing, 0u);
+  EXPECT_EQ(g.faces.modified + g.faces.added, 0u);
+  EXPECT_EQ(g.faces.identical + g.faces.reparameterized + g.faces.missing, compared_faces(cover));
+  for (const FaceComparison& f : g.face_list)
+    if (f.verdict == FaceVerdict::missing) {
+      EXPECT_GT(faces[*f.cover_face].instances, 1u);
+    }
 }
 
 }  // namespace
