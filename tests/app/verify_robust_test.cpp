@@ -107,7 +107,16 @@ class VerifyAttacked : public ::testing::Test {
   }
   fs::path marked() const { return dir_ / "marked.step"; }
   fs::path db() const { return dir_ / "marks.db"; }
-  std::size_t faces() const { return cover_.record.faces->size(); }
+  /// The faces verify compares: of an assembly (instance locations in the record, e.g. m5stack
+  /// C6LoRa) every instance of a part face on its own, else one per part face.
+  std::size_t faces() const {
+    const auto& p = cover_.record.primitives;
+    if (std::none_of(p.begin(), p.end(), [](const PrimitiveRecord& r) { return !r.instances.empty(); }))
+      return cover_.record.faces->size();
+    std::size_t n = 0;
+    for (const FacePrint& f : *cover_.record.faces) n += f.instances;
+    return n;
+  }
 
   /// (a), (b): the attacked copy keeps every face, with the original and with the registry.
   void expect_attack_keeps_everything(const std::string& id) {

@@ -23,6 +23,7 @@
 #include <future>
 #include <map>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <set>
 #include <unistd.h>
@@ -1012,6 +1013,16 @@ bool same_place(const Placement& a, const Placement& b, double size) {
   return true;
 }
 
+/// `t` as a row-major 3×4 matrix (scale · rotation | shift), the inverse of brep::similarity_of.
+Placement placement_of(const brep::Similarity& t) {
+  Placement m{};
+  for (std::size_t r = 0; r < 3; ++r) {
+    for (std::size_t c = 0; c < 3; ++c) m[4 * r + c] = t.scale * t.rotation[r][c];
+    m[4 * r + 3] = t.shift[r];
+  }
+  return m;
+}
+
 /// Where the suspect's assembly instances lie in the cover. A suspect net or face placed at L' in
 /// the suspect's model is L_i · g in the cover's model (T the registration, cover → suspect), so
 /// its own geometry g' is seen in the cover's frame of its part as L_i⁻¹ · T⁻¹ · L' · g'. L_i, the
@@ -1042,22 +1053,14 @@ InstanceFrames frames_of(const CoverRecord& record, const brep::StegoNets& nets,
   if (registration) f.to_cover = registration->inverse();
   const double size = record.model_size > 0 ? record.model_size : 1.0;
   std::vector<Placement> conflicting;
-  std::size_t kept = 0, baked = 0;
+  std::size_t kept = 0, moved_location = 0;  // pairs with L' = L_i, and with T⁻¹ · L' = L_i
   for (const brep::InstancePair& p : pairs) {
     if (p.primitive >= record.primitives.size() || p.instance >= record.primitives[p.primitive].instances.size()) continue;
     if (p.stego_index >= nets.placements.size() || p.placement >= nets.placements[p.stego_index].size()) continue;
     const Placement& at = nets.placements[p.stego_index][p.placement];
     const Placement& cover = record.primitives[p.primitive].instances[p.instance];
     kept += same_place(at, cover, size);
-    // The motion in the location: T⁻¹ · L' is L_i.
-    const brep::Similarity back = brep::compose(f.to_cover, brep::similarity_of(at));
-    const brep::Similarity c = brep::similarity_of(cover);
-    bool in_location = std::abs(back.scale - c.scale) <= same_place_rel;
-    for (std::size_t r = 0; r < 3 && in_location; ++r) {
-      in_location = std::abs(back.shift[r] - c.shift[r]) <= same_place_rel * size;
-      for (std::size_t k = 0; k < 3; ++k) in_location = in_location && std::abs(back.rotation[r][k] - c.rotation[r][k]) <= same_place_rel;
-    }
-    baked += in_location;
+    moved_location += same_place(placement_of(brep::compose(f.to_cover, brep::similarity_of(at))), cover, size);
     if (std::find(conflicting.begin(), conflicting.end(), at) != conflicting.end()) continue;
     auto known = std::find_if(f.cover_of.begin(), f.cover_of.end(), [&](const auto& e) { return e.first == at; });
     if (known == f.cover_of.end()) {
@@ -1067,7 +1070,7 @@ InstanceFrames frames_of(const CoverRecord& record, const brep::StegoNets& nets,
       f.cover_of.erase(known);
     }
   }
-  f.geometry_moved = kept >= baked;
+  f.geometry_moved = kept >= moved_location;
   return f;
 }
 
@@ -1087,9 +1090,17 @@ bool slots_read(const CoverRecord& record, std::size_t k, const brep::StegoNets&
 /// The instances of an assembly's slotted primitives other than the one its slots were read on
 /// (brep::match reads the first found): each must carry the mark too, or the primitive is
 /// modified (one instance's knots or weights changed).
+/// Also, a primitive whose slots extraction's matcher left missing, but which verify's matcher
+/// (the record's unmarked nets taken along, so other ties and registrations) paired, is present
+/// when every slot fits a Möbius map on that net (occt__trj3_s1-id-203 moved: 2 primitives).
 void judge_other_instances(const CoverRecord& record, const brep::StegoNets& nets, const OffsetCode& code,
                            const std::vector<brep::InstancePair>& instances,
                            const std::vector<std::optional<brep::Match>>& matches, std::vector<PrimitiveVerdict>& verdicts) {
+  for (std::size_t k = 0; k < verdicts.size(); ++k)
+    if (verdicts[k] == PrimitiveVerdict::missing && matches[k])
+      verdicts[k] = slots_read(record, k, nets, matches[k]->stego_index, matches[k]->stego_orientations, code)
+                        ? PrimitiveVerdict::reparameterized
+                        : PrimitiveVerdict::modified;
   for (const brep::InstancePair& p : instances) {
     if (p.primitive >= verdicts.size() || !matches[p.primitive] || matches[p.primitive]->stego_index == p.stego_index) continue;
     if (!slots_read(record, p.primitive, nets, p.stego_index, p.orientations, code))
@@ -1116,7 +1127,15 @@ void pair_placed_nets(const CoverRecord& all, const CoverRecord& record, const b
     std::optional<std::size_t> unreadable;  // a slotted primitive whose samples agree, no slot map
     for (const Placement& at : listed ? nets.placements[i] : std::vector<Placement>{identity}) {
       const brep::Similarity to_part = frames.to_part(at);
-      for (std::size_t k = 0; k < all.primitives.size() && !paired[i]; ++k) {
+      // Primitives still without a net first: twin primitives (equal sample poles, a tie for the
+      // matcher) each get one of their twin nets rather than all going to the first twin.
+      std::vector<std::size_t> order(all.primitives.size());
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      std::stable_partition(order.begin(), order.end(), [&](std::size_t k) {
+        return k < verdicts.size() ? verdicts[k] == PrimitiveVerdict::missing : !matches[k];
+      });
+      for (std::size_t k : order) {
+        if (paired[i]) break;
         const auto bits = samples_agree(all.primitives[k], nets, i, to_part, tol);
         if (!bits) continue;
         if (k < verdicts.size()) {
