@@ -68,9 +68,10 @@ class PrimitivesOfFaces {
 /// model.survey.record.slots); with AreaIntegrator::paired (the default) they let the area and
 /// volume of each changed face and its copy be integrated by the paired rule (quadrature.h),
 /// faces it does not apply to adaptively; AreaIntegrator::adaptive integrates all as check_mark.
-/// `after_validity`, when given, is called once validity and its attribution are decided and
-/// their analyzers freed, before the integrals (the pipeline starts its re-read there, so that the
-/// two largest allocations of an embed do not overlap); it must not touch the two shapes' geometry.
+/// `after_validity`, when given, is called once, on the calling thread, when validity and its
+/// attribution are decided and their analyzers freed, before the integrals (the pipeline starts
+/// its re-read there, so that the two largest allocations of an embed do not overlap); it must not
+/// change the two shapes.
 /// Errors as check_mark, and invalid_argument when maps.size() is not the model's slot count.
 Result<MarkCheck> check_marked_model(const TopoDS_Shape& cover, const TopoDS_Shape& shape, const Model& model,
                                      std::span<const MobiusMap> maps, std::vector<FaceBlame>* blame = nullptr,
