@@ -36,7 +36,7 @@ void add_extract(CLI::App& app, Runner& run) {
   cmd->callback([o, &run] {
     run = [o] {
       const bool json = o->mark.json;
-      auto found = find_mark(o->suspect, o->source, o->mark);
+      auto found = find_mark(o->suspect, o->source, o->mark, SuspectUse::extract);
       if (!found) return report_error(found.error(), json);
       if (!found->extraction) return report_error(found->why_not, json);
 

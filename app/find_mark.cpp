@@ -24,7 +24,8 @@ std::optional<MarkEntry> registry_mark(Registry& registry, std::int64_t cover_id
 
 }  // namespace
 
-Result<Found> find_mark(const std::string& suspect_path, const CoverSource& source, const MarkFlags& flags) {
+Result<Found> find_mark(const std::string& suspect_path, const CoverSource& source, const MarkFlags& flags,
+                        SuspectUse use) {
   if (source.original.empty() == source.registry.empty())
     return fail(Errc::invalid_argument, "give the cover with --original FILE or --registry DB");
   auto parsed = mark_options(flags);
@@ -33,7 +34,7 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
   auto loaded_key = load_key(flags);
   if (!loaded_key) return Unexpected(loaded_key.error());
   const SecretKey& key = *loaded_key;
-  auto suspect = Suspect::read(suspect_path);
+  auto suspect = Suspect::read(suspect_path, use);
   if (!suspect) return Unexpected(suspect.error());
 
   if (!source.original.empty()) {

@@ -28,6 +28,8 @@ struct Found {
 
 /// Errors: invalid_argument (flags), io_error / parse_error (key file, unreadable files), no_shape,
 /// no_valid_mark when the registry knows no cover that shares primitives with the suspect.
-Result<Found> find_mark(const std::string& suspect_path, const CoverSource& source, const MarkFlags& flags);
+/// `use`: what the caller does with the suspect afterwards (Suspect::read).
+Result<Found> find_mark(const std::string& suspect_path, const CoverSource& source, const MarkFlags& flags,
+                        SuspectUse use = SuspectUse::verify);
 
 }  // namespace knotmark::app

@@ -1,7 +1,8 @@
 // Per-face verdicts of compare_geometry (docs/brep.md, "Face prints"): on the generated sample and
 // on a corpus file with analytic faces, a marked copy keeps every face (identical or
 // reparameterized only), renumbered and reordered entities change nothing, a moved plane is
-// modified, a deleted face is missing; prints survive the registry's CBOR; assembly instances.
+// modified, a deleted face is missing; prints survive the registry's CBOR; assembly instances;
+// the shape-only suspect read of `extract` reads the same mark as the full one.
 #include <gtest/gtest.h>
 
 #include <BRepPrimAPI_MakeBox.hxx>
@@ -125,6 +126,33 @@ TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
 // Given the marked sample with every real rounded to 10 significant digits (a re-export with
 // fewer digits: most net fingerprints change), every face is still found the same by the
 // tolerant step, and no slotted net counts as added.
+// `extract` reads the suspect without entity ids or file information (SuspectUse::extract); the
+// registry lookup keys and every slot's reading must be those of the full read.
+TEST_F(FaceVerdicts, ShapeOnlySuspectReadsTheSameMark) {
+  const Cover cover = mark(sample(), path("shape_only.step"));
+  auto full = Suspect::read(path("shape_only.step"), SuspectUse::verify);
+  auto lean = Suspect::read(path("shape_only.step"), SuspectUse::extract);
+  ASSERT_TRUE(full) << full.error().message;
+  ASSERT_TRUE(lean) << lean.error().message;
+  EXPECT_FALSE(full->fingerprints().empty());
+  EXPECT_EQ(lean->fingerprints(), full->fingerprints());
+  EXPECT_EQ(lean->structure_keys(), full->structure_keys());
+  auto a = extract(*full, cover, key());
+  auto b = extract(*lean, cover, key());
+  ASSERT_TRUE(a) << a.error().message;
+  ASSERT_TRUE(b) << b.error().message;
+  EXPECT_EQ(std::string(b->decoded.payload.begin(), b->decoded.payload.end()), "face verdicts");
+  EXPECT_EQ(b->decoded.payload, a->decoded.payload);
+  ASSERT_EQ(b->evidence.size(), a->evidence.size());
+  for (std::size_t i = 0; i < a->evidence.size(); ++i) {
+    SCOPED_TRACE("slot " + std::to_string(i));
+    EXPECT_EQ(b->evidence[i].symbol, a->evidence[i].symbol);
+    EXPECT_EQ(b->evidence[i].erasure, a->evidence[i].erasure);
+    EXPECT_EQ(b->evidence[i].offset_rel, a->evidence[i].offset_rel);
+    EXPECT_EQ(b->evidence[i].residual, a->evidence[i].residual);
+  }
+}
+
 TEST_F(FaceVerdicts, RoundedRealsChangeNoFace) {
   const Cover cover = mark(sample(), path("marked-10.step"));
   write_text(path("rounded.step"), test::round_reals(read_text(path("marked-10.step")), 10));

@@ -91,11 +91,15 @@ Result<EmbedSummary> embed_file(const std::filesystem::path& in, const std::file
                                 std::span<const std::uint8_t> payload, const SecretKey& key,
                                 const MarkOptions& options = {});
 
+/// What a suspect is read for: `verify` also keeps each face's STEP entity id (compare_geometry
+/// names faces by it); `extract` keeps the shape only (read_slots and extract need no more).
+enum class SuspectUse { extract, verify };
+
 /// A suspect file read once, for matching against a registry and for extraction.
 class Suspect {
  public:
   /// Errors: io_error, parse_error, no_shape.
-  static Result<Suspect> read(const std::filesystem::path& path);
+  static Result<Suspect> read(const std::filesystem::path& path, SuspectUse use = SuspectUse::verify);
   Suspect(Suspect&&) noexcept;
   Suspect& operator=(Suspect&&) noexcept;
   ~Suspect();
@@ -105,7 +109,6 @@ class Suspect {
   /// The similarity-invariant structure keys of the same nets (registry lookup of a moved or
   /// rescaled suspect: Registry::find_covers_by_structure).
   const std::vector<std::int64_t>& structure_keys() const noexcept;
-  const std::string& hash() const noexcept;  ///< hex BLAKE2b-256 of the file's bytes
 
  private:
   struct Impl;
@@ -188,6 +191,7 @@ struct GeometryComparison {
   }
 };
 
+/// Precondition: `suspect` read with SuspectUse::verify (else its faces carry no entity ids).
 /// Errors: internal.
 Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover,
                                             const MarkOptions& options = {});

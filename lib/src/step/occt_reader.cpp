@@ -153,23 +153,25 @@ Result<void> init_occt() {
 namespace {
 
 /// What every reader does once the text is loaded: the file information and a root to transfer.
-Result<void> read_header(STEPControl_Reader& reader, ReadModel& out, const std::string& name) {
-  out.info = file_info(reader);
+Result<void> read_header(STEPControl_Reader& reader, ReadModel& out, const std::string& name,
+                         ReadDetail detail = ReadDetail::full) {
+  if (detail == ReadDetail::full) out.info = file_info(reader);
   out.info.roots = reader.NbRootsForTransfer();
   if (out.info.roots == 0) return fail(Errc::no_shape, name + ": the file holds no transferable shape");
   return {};
 }
 
 /// What read_step does after the reader loaded the text: read_header, the transfer of every root
-/// (with the reader's shape healing) and the entity maps. `name` names the text in errors.
-Result<ReadModel> transfer(STEPControl_Reader& reader, const std::string& name) {
+/// (with the reader's shape healing) and, for `full`, the entity maps. `name` names the text in
+/// errors.
+Result<ReadModel> transfer(STEPControl_Reader& reader, const std::string& name, ReadDetail detail = ReadDetail::full) {
   ReadModel out;
-  if (auto ok = read_header(reader, out, name); !ok) return Unexpected(ok.error());
+  if (auto ok = read_header(reader, out, name, detail); !ok) return Unexpected(ok.error());
   if (reader.TransferRoots() == 0 || reader.NbShapes() == 0)
     return fail(Errc::no_shape, name + ": the file holds no transferable shape");
   out.shape = reader.OneShape();
   if (out.shape.IsNull()) return fail(Errc::no_shape, name + ": the file holds no shape");
-  map_entities(reader, out);
+  if (detail == ReadDetail::full) map_entities(reader, out);
   return out;
 }
 
@@ -179,7 +181,7 @@ Result<ReadModel> unreadable(const std::string& name) {
 
 }  // namespace
 
-Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
+Result<ReadModel> read_step(const std::filesystem::path& path, bool xde, ReadDetail detail) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status))
@@ -195,7 +197,7 @@ Result<ReadModel> read_step(const std::filesystem::path& path, bool xde) {
     if (!xde) {
       STEPControl_Reader reader;
       if (reader.ReadFile(name.c_str()) != IFSelect_RetDone) return unreadable(name);
-      return transfer(reader, name);
+      return transfer(reader, name, detail);
     }
     ReadModel out;
     Result<void> header;

@@ -47,9 +47,15 @@ struct ReadModel {
 /// Not thread-safe, like OCCT 7.6's translator itself (rule 8): call from one thread.
 Result<void> init_occt();
 
+/// What a read fills besides the shape and `info.roots`: `full` also the rest of `info` and the
+/// entity maps; `shape` leaves them empty, for a caller that needs only the shape's geometry
+/// (extraction: OCCT's unit lookup walks the whole model, and the maps are one more pass).
+enum class ReadDetail { full, shape };
+
 /// Errors: io_error (missing, unreadable, a directory), parse_error (OCCT refuses the file),
-/// no_shape (nothing transferable), internal.
-Result<ReadModel> read_step(const std::filesystem::path& path, bool xde = false);
+/// no_shape (nothing transferable), internal. `detail` applies to the plain read (the XDE read is
+/// always full).
+Result<ReadModel> read_step(const std::filesystem::path& path, bool xde = false, ReadDetail detail = ReadDetail::full);
 
 /// OCCT's plain read (no XDE) of STEP text held in memory: the same parser, transfer and shape
 /// healing as read_step of a file holding these bytes (XSControl_Reader::ReadStream), without a

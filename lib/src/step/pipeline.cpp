@@ -570,8 +570,8 @@ Result<Cover> read_cover(const fs::path& path, const MarkOptions& options) {
 }
 
 namespace {
-/// A suspect from OCCT's read of a file and the hash of its bytes (Suspect::read without the read).
-Result<Suspect> suspect_of(step::ReadModel read, std::string hash);
+/// A suspect from OCCT's read of a file (Suspect::read without the read).
+Result<Suspect> suspect_of(step::ReadModel read);
 }  // namespace
 
 Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
@@ -700,7 +700,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
       if (!read) return Unexpected(read.error());
       reread = std::move(*read);
     }
-    auto suspect = suspect_of(std::move(*reread), summary.output_hash);
+    auto suspect = suspect_of(std::move(*reread));
     auto extraction = suspect ? extract(*suspect, summary.cover, key, options) : Result<Extraction>(Unexpected(suspect.error()));
     if (!extraction || !std::equal(payload.begin(), payload.end(), extraction->decoded.payload.begin(),
                                    extraction->decoded.payload.end()))
@@ -717,7 +717,6 @@ struct Suspect::Impl {
   step::ReadModel read;
   std::vector<Fingerprint> fingerprints;
   std::vector<StructureKey> structures;
-  std::string hash;
 };
 
 Suspect::Suspect(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -726,26 +725,24 @@ Suspect& Suspect::operator=(Suspect&&) noexcept = default;
 Suspect::~Suspect() = default;
 const std::vector<Fingerprint>& Suspect::fingerprints() const noexcept { return impl_->fingerprints; }
 const std::vector<std::int64_t>& Suspect::structure_keys() const noexcept { return impl_->structures; }
-const std::string& Suspect::hash() const noexcept { return impl_->hash; }
 
 struct SuspectAccess {
-  static Result<Suspect> make(step::ReadModel read, std::string hash);
+  static Result<Suspect> make(step::ReadModel read);
   static const TopoDS_Shape& shape(const Suspect& s) { return s.impl_->read.shape; }
   static const step::ReadModel& read(const Suspect& s) { return s.impl_->read; }
 };
 
-Result<Suspect> Suspect::read(const fs::path& path) {
-  auto hash = file_hash(path);
-  if (!hash) return Unexpected(hash.error());
-  auto read = step::read_step(path);
+// One read of the file, OCCT's. (A hash of the bytes, which nothing used, read it a second time:
+// 1-2 % of `extract --registry`.)
+Result<Suspect> Suspect::read(const fs::path& path, SuspectUse use) {
+  auto read = step::read_step(path, false, use == SuspectUse::verify ? step::ReadDetail::full : step::ReadDetail::shape);
   if (!read) return Unexpected(read.error());
-  return SuspectAccess::make(std::move(*read), std::move(*hash));
+  return SuspectAccess::make(std::move(*read));
 }
 
-Result<Suspect> SuspectAccess::make(step::ReadModel read, std::string hash) {
+Result<Suspect> SuspectAccess::make(step::ReadModel read) {
   return occt::guarded("reading the suspect", [&]() -> Result<Suspect> {
     auto impl = std::make_unique<Suspect::Impl>();
-    impl->hash = std::move(hash);
     impl->read = std::move(read);
     const brep::StegoNets nets = brep::all_nets(impl->read.shape);
     const double size = brep::model_size(impl->read.shape);
@@ -763,7 +760,7 @@ Result<Suspect> SuspectAccess::make(step::ReadModel read, std::string hash) {
 }
 
 namespace {
-Result<Suspect> suspect_of(step::ReadModel read, std::string hash) { return SuspectAccess::make(std::move(read), std::move(hash)); }
+Result<Suspect> suspect_of(step::ReadModel read) { return SuspectAccess::make(std::move(read)); }
 }  // namespace
 
 namespace {
