@@ -16,3 +16,10 @@ knotmark_warnings(knotmark_robustness)
 knotmark_test(robustness_tests PREFIX "robustness." SOURCES robustness_test.cpp LIBS knotmark_robustness_attacks)
 target_compile_definitions(robustness_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
 add_dependencies(robustness_tests knotmark_sample_model)
+
+# Diagnostic: which cover primitives a suspect lacks, and the suspect's nets near them.
+add_executable(knotmark_probe probe.cpp)
+set_target_properties(knotmark_probe PROPERTIES OUTPUT_NAME knotmark-probe)
+target_link_libraries(knotmark_probe PRIVATE knotmark_robustness_attacks)
+knotmark_link_occt(knotmark_probe PRIVATE)
+knotmark_warnings(knotmark_probe)

@@ -49,6 +49,15 @@ constexpr double fit_tolerance_bin_fraction = 1.0 / 16.0;
 constexpr double ambiguity_error_factor = 2.0;
 constexpr double ambiguity_floor_of_tol = 1e-9 / match_tolerance_rel;
 
+/// Two tied candidates that carry the same knots and weights in the cover's layout (affinely
+/// normalised knots, weights up to one common factor) read the same symbols, so the tie does not
+/// matter: IGES writes an edge once per face, and OCCT's IGES reader, which does not sew, gives
+/// each face its own copy of the edge's curve (m5stack Stamp-S3: 94 curves come back as 190, in
+/// identical pairs at one anchor). 1e-9 of the domain is the fit's own default tolerance, far
+/// inside one bin of any offset code, so twins that differ by more (two primitives marked with
+/// different symbols) stay a tie.
+constexpr double twin_data_tolerance = 1e-9;
+
 double ambiguity_margin(double best_anchor_distance, double tol) {
   return std::min(tol, std::max(ambiguity_floor_of_tol * tol, ambiguity_error_factor * best_anchor_distance));
 }
@@ -64,6 +73,55 @@ double max_distance(const std::vector<Point3>& a, const std::vector<Point3>& b) 
 
 unsigned symmetry_bits(PrimitiveKind kind, unsigned k) {
   return kind == PrimitiveKind::surface ? k : (k == 0 ? 0u : 2u);
+}
+
+/// The knots (normalised onto [0, 1] in the cover's direction sense) and weights (divided by the
+/// first) of suspect net `index` seen in the layout of cover primitive `r` under `orientation`:
+/// what read_direction fits against the record.
+struct MarkData {
+  std::vector<KnotVector> directions;
+  std::vector<double> weights;
+};
+MarkData mark_data(const PrimitiveRecord& r, const StegoNets& nets, std::size_t index, std::uint8_t orientation) {
+  MarkData d;
+  WeightGrid w;
+  std::vector<KnotVector> stego;
+  if (index < nets.surfaces.size()) {
+    const auto& s = *nets.surfaces[index];
+    stego = {u_knots(s), v_knots(s)};
+    w = without_repeated(weights_of(s), repeated_rows(s));
+  } else {
+    const auto& c = *nets.curves[index - nets.surfaces.size()];
+    stego = {knots_of(c)};
+    w = weights_of(c);
+  }
+  const std::vector<Direction> dirs =
+      r.kind == PrimitiveKind::surface ? std::vector<Direction>{Direction::u, Direction::v} : std::vector<Direction>{Direction::u};
+  for (Direction dir : dirs) {
+    const DirectionMatch where = match_direction(r.kind, r.orientation, orientation, dir);
+    KnotVector k = stego[where.stego_dir == Direction::u ? 0 : stego.size() - 1];
+    if (where.reversed) k = reversed(k);
+    const Interval dom = k.domain();
+    for (double& x : k.knots) x = dom.length() > 0 ? (x - dom.lo) / dom.length() : x;
+    d.directions.push_back(std::move(k));
+  }
+  d.weights = weights_in_cover_layout(w, r.kind, r.orientation, orientation).w;
+  const double first = d.weights.empty() || d.weights.front() == 0 ? 1.0 : d.weights.front();
+  for (double& x : d.weights) x /= first;
+  return d;
+}
+
+bool same_mark_data(const MarkData& a, const MarkData& b) {
+  if (a.directions.size() != b.directions.size() || a.weights.size() != b.weights.size()) return false;
+  for (std::size_t i = 0; i < a.directions.size(); ++i) {
+    const KnotVector &x = a.directions[i], &y = b.directions[i];
+    if (x.degree != y.degree || x.mults != y.mults || x.knots.size() != y.knots.size()) return false;
+    for (std::size_t k = 0; k < x.knots.size(); ++k)
+      if (std::abs(x.knots[k] - y.knots[k]) > twin_data_tolerance) return false;
+  }
+  for (std::size_t i = 0; i < a.weights.size(); ++i)
+    if (std::abs(a.weights[i] - b.weights[i]) > twin_data_tolerance * std::abs(a.weights[i])) return false;
+  return true;
 }
 
 /// The suspect's nets with their sample poles under every symmetry, computed once.
@@ -91,7 +149,9 @@ SuspectNets suspect_of(const StegoNets& nets) {
 /// Among nets whose samples agree within `tol` in some orientation, the nearest anchor decides
 /// (several nets can share corner and mid-edge poles); when two nets are equally near (within
 /// ambiguity_margin), the primitive stays unmatched rather than guessed (a guess that swaps two
-/// slots costs two errors where an erasure costs one). Returns how many primitives it matched.
+/// slots costs two errors where an erasure costs one), unless every tied net carries the best's
+/// knots and weights (same_mark_data: copies of one net, which read alike). Returns how many
+/// primitives it matched.
 std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect, const Similarity& to_cover, double tol,
                           std::vector<bool>& used, std::vector<std::optional<Match>>& out) {
   std::size_t matched = 0;
@@ -113,7 +173,7 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
       std::vector<std::uint8_t> bits;  ///< every orientation within tol, the nearest first
       double anchor_d, sample_d;
     };
-    std::optional<Candidate> best, runner_up;
+    std::vector<Candidate> candidates;
     for (std::size_t i = 0; i < suspect.size(); ++i) {
       if (used[i] || !same_structure(r, suspect.nets, i)) continue;
       // A net symmetric in its eight samples (a square patch) fits in several orientations, and
@@ -125,23 +185,26 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
       }
       if (fits.empty()) continue;
       std::sort(fits.begin(), fits.end());
-      std::optional<Candidate> c = Candidate{i, {}, 0.0, fits.front().first};
-      for (const auto& f : fits) c->bits.push_back(f.second);
-      c->anchor_d = distance(anchors[i], r.anchor);
-      auto better = [](const Candidate& a, const Candidate& b) {
-        return a.anchor_d < b.anchor_d || (a.anchor_d == b.anchor_d && a.sample_d < b.sample_d);
-      };
-      if (!best || better(*c, *best)) {
-        runner_up = best;
-        best = c;
-      } else if (!runner_up || better(*c, *runner_up)) {
-        runner_up = c;
-      }
+      Candidate c{i, {}, distance(anchors[i], r.anchor), fits.front().first};
+      for (const auto& f : fits) c.bits.push_back(f.second);
+      candidates.push_back(std::move(c));
     }
-    if (!best) continue;
-    if (runner_up && runner_up->anchor_d - best->anchor_d <= ambiguity_margin(best->anchor_d, tol)) continue;  // a tie
-    used[best->net] = true;
-    out[p] = Match{best->net, best->bits, false};
+    if (candidates.empty()) continue;
+    std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+      return a.anchor_d < b.anchor_d || (a.anchor_d == b.anchor_d && a.sample_d < b.sample_d);
+    });
+    const Candidate& best = candidates.front();
+    const double margin = ambiguity_margin(best.anchor_d, tol);
+    bool tie = false;
+    std::optional<MarkData> best_data;
+    for (std::size_t k = 1; k < candidates.size() && !tie; ++k) {
+      if (candidates[k].anchor_d - best.anchor_d > margin) break;
+      if (!best_data) best_data = mark_data(r, suspect.nets, best.net, best.bits.front());
+      tie = !same_mark_data(*best_data, mark_data(r, suspect.nets, candidates[k].net, candidates[k].bits.front()));
+    }
+    if (tie) continue;
+    used[best.net] = true;
+    out[p] = Match{best.net, best.bits, false};
     ++matched;
   }
   return matched;
