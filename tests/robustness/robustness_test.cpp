@@ -6,6 +6,8 @@
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
+#include <Geom_BSplineCurve.hxx>
+#include <gp_Vec.hxx>
 
 #include <cstdlib>
 #include <memory>
@@ -15,8 +17,10 @@
 #include <unistd.h>
 
 #include "attacks.h"
+#include "brep/model.h"
 #include "brep/similarity.h"
 #include "knotmark/registry.h"
+#include "step/occt_reader.h"
 #include "step/part21.h"
 #include "trial.h"
 
@@ -107,6 +111,12 @@ TEST(RobustnessSample, SurvivesNewAssembly) { expect_survives("sample", "assembl
 // slot reads: knots and weights are untouched by a similarity.
 TEST(RobustnessSample, SurvivesSimilarity) { expect_survives("sample", "similarity", 0.0); }
 
+// Given a marked duct, When it goes through IGES and back (OCCT's IGES reader does not sew: each
+// face gets its own copy of a shared edge's curve, two identical nets at one anchor), Then the
+// copies are no ambiguity and every slot reads (before: the curves that missed their fingerprint
+// were left out as ties, 2 of 60 slots).
+TEST(RobustnessSample, SurvivesIgesRoundTrip) { expect_survives("sample", "iges", 0.0); }
+
 // 6 digits move poles by up to 5e-7 of a coordinate, inside the sample-pole matching tolerance
 // (1e-5 of the model size), and knots by less than a sixteenth of a bin on this duct.
 TEST(RobustnessSample, Survives6DigitRounding) { expect_survives("sample", "round6", 0.25); }
@@ -185,6 +195,11 @@ TEST(RobustnessCorpus, SurvivesIdsOrderAndExactReexportRejectsWrongKey) {
   expect_no_valid_mark(run_control(*mark, "wrong_key"));
 }
 
+// m5stack Stamp-S3 (an assembly of 50 slots, 44 of them on curves) through IGES: every edge comes
+// back as two identical curves, one per face; reading either is right (before: 43 slots missing,
+// no valid mark; docs/ROBUSTNESS.md).
+TEST(RobustnessCorpus, SurvivesIgesOfACurveHeavyAssembly) { expect_survives("m5stack__Stamp-S3.step", "iges", 0.1); }
+
 // A single part moved and rescaled mm -> inch reads again (registration, match.cpp). Parts with
 // symmetries (occt__trj2_io1: many rotations map it onto itself) and assemblies of symmetric
 // instances are ambiguous to geometry: they may give no valid mark, but never a wrong payload.
@@ -254,6 +269,65 @@ TEST(RobustnessAssembly, SurvivesSimilarityOfAnInstancedPart) {
   ASSERT_TRUE(entry) << entry.error().message;
   ASSERT_EQ(entry->record.primitives.size(), primitives.size());
   EXPECT_EQ(entry->record.primitives.front().instances, primitives.front().instances);
+}
+
+// Given the duct's record and a suspect holding two copies of every curve, moved by 1e-7 of the
+// model size (no fingerprint matches, the sample-pole pass decides), When the copies carry the
+// same knots and weights, Then every curve primitive pairs (either copy reads the same); When
+// the second copy's middle knot differs by 1e-4 of the domain (another net, another symbol),
+// Then the tie stands and those primitives stay unmatched rather than guessed.
+TEST(RobustnessMatching, CopiesOfOneNetAreNoTieButDifferentKnotsAre) {
+  Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
+  auto read = step::read_step(generated_model("sample.step", 0));
+  ASSERT_TRUE(read) << read.error().message;
+  auto model = brep::discover(read->shape);
+  ASSERT_TRUE(model) << model.error().message;
+  const CoverRecord& record = model->survey.record;
+  const brep::StegoNets cover_nets = brep::all_nets(read->shape);
+  ASSERT_FALSE(cover_nets.curves.empty());
+  const gp_Vec shift(1e-7 * record.model_size, 0, 0);
+  auto suspect = [&](bool same_knots) {
+    brep::StegoNets s;
+    s.surfaces = cover_nets.surfaces;  // untouched: their fingerprints match
+    s.anchors.assign(cover_nets.anchors.begin(), cover_nets.anchors.begin() + std::ptrdiff_t(s.surfaces.size()));
+    for (std::size_t copy = 0; copy < 2; ++copy)
+      for (std::size_t c = 0; c < cover_nets.curves.size(); ++c) {
+        auto curve = Handle(Geom_BSplineCurve)::DownCast(cover_nets.curves[c]->Copy());
+        curve->Translate(shift);
+        if (copy == 1 && !same_knots && curve->NbKnots() > 2) {
+          const int mid = (curve->NbKnots() + 1) / 2;
+          curve->SetKnot(mid, curve->Knot(mid) + 1e-4 * (curve->LastParameter() - curve->FirstParameter()));
+        }
+        s.curves.push_back(curve);
+        auto a = cover_nets.anchors[cover_nets.surfaces.size() + c];
+        a[0] += shift.X();
+        s.anchors.push_back(a);
+      }
+    s.placements.assign(s.anchors.size(), {});
+    return s;
+  };
+  std::size_t curve_primitives = 0, with_interior_knots = 0;
+  for (const PrimitiveRecord& r : record.primitives) {
+    curve_primitives += r.kind == PrimitiveKind::curve;
+    with_interior_knots += r.kind == PrimitiveKind::curve && r.u.knots.size() > 2;
+  }
+  ASSERT_GT(with_interior_knots, 0u);
+  const brep::StegoNets twins = suspect(true);
+  const auto paired = brep::match(record, twins);
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) EXPECT_TRUE(paired[p]) << "primitive " << p;
+  const brep::StegoNets different = suspect(false);
+  const auto tied = brep::match(record, different);
+  std::size_t unmatched_curves = 0;
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
+    const PrimitiveRecord& r = record.primitives[p];
+    if (r.kind == PrimitiveKind::surface) {
+      EXPECT_TRUE(tied[p]) << "primitive " << p;
+    } else if (r.u.knots.size() > 2) {
+      EXPECT_FALSE(tied[p]) << "primitive " << p << " guessed between two nets";
+    }
+    unmatched_curves += r.kind == PrimitiveKind::curve && !tied[p];
+  }
+  EXPECT_EQ(unmatched_curves, with_interior_knots) << "of " << curve_primitives << " curve primitives";
 }
 
 // The text transforms themselves: a renumbered file is a valid file with ids exactly 1..N, and
