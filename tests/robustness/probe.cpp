@@ -5,8 +5,18 @@
 #include <map>
 #include <string>
 
+#include <BRep_Tool.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Vertex.hxx>
+
+#include "brep/face_print.h"
 #include "brep/model.h"
+#include "knotmark/knotmark.h"
 #include "step/occt_reader.h"
+#include <Interface_Static.hxx>
+#include <cstdlib>
 
 using namespace knotmark;
 
@@ -40,7 +50,97 @@ brep::Point3 placed(const std::array<double, 12>& m, const brep::Point3& x) {
 double dist(const brep::Point3& a, const brep::Point3& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 }  // namespace
 
+int faces(const char* a, const char* b) {
+  auto cover = step::read_step(a);
+  auto suspect = step::read_step(b);
+  if (!cover || !suspect) return 2;
+  const double size = brep::model_size(cover->shape);
+  const auto pc = brep::print_faces(cover->shape, size);
+  std::optional<brep::Similarity> to_cover;
+  if (std::getenv("REGISTER")) {
+    auto model = brep::discover(cover->shape);
+    if (!model) return 3;
+    std::optional<brep::Similarity> reg;
+    brep::match(model->survey.record, brep::all_nets(suspect->shape), 0, nullptr, &reg);
+    if (reg) to_cover = reg->inverse();
+    std::printf("registered: %d scale %g\n", int(bool(reg)), reg ? reg->scale : 1.0);
+  }
+  const auto ps = brep::print_faces(suspect->shape, size, to_cover);
+  std::vector<FacePrint> c, s;
+  for (const auto& f : pc) c.push_back(f.print);
+  for (const auto& f : ps) s.push_back(f.print);
+  const auto pairs = brep::match_faces(c, s);
+  std::printf("size %g, faces %zu / %zu\n", size, c.size(), s.size());
+  auto show = [](const char* who, const FacePrint& p) {
+    std::printf("   %s kind %s edges %u vertices %u moments %lld %lld %lld %lld\n", who, to_string(p.kind), p.edges,
+                p.vertices, (long long)p.vertex_moments[0], (long long)p.vertex_moments[1],
+                (long long)p.vertex_moments[2], (long long)p.vertex_moments[3]);
+  };
+  for (const auto& pr : pairs) {
+    if (pr.same) continue;
+    std::printf("pair cover %lld suspect %lld: %s\n", pr.cover ? (long long)*pr.cover : -1LL,
+                pr.suspect ? (long long)*pr.suspect : -1LL, pr.why.c_str());
+    if (pr.cover) show("cover  ", c[*pr.cover]);
+    if (pr.suspect) show("suspect", s[*pr.suspect]);
+    if (pr.cover && pr.suspect) {
+      for (const auto* f : {&pc[*pr.cover].face, &ps[*pr.suspect].face}) {
+        TopTools_IndexedMapOfShape vs;
+        TopExp::MapShapes(*f, TopAbs_VERTEX, vs);
+        std::printf("     vertices:");
+        for (int i = 1; i <= vs.Extent(); ++i) {
+          const TopoDS_Vertex v = TopoDS::Vertex(vs(i));
+          gp_Pnt q = BRep_Tool::Pnt(v);
+          double tol = BRep_Tool::Tolerance(v);
+          if (to_cover && f == &ps[*pr.suspect].face) {
+            const auto m = to_cover->apply({q.X(), q.Y(), q.Z()});
+            q = gp_Pnt(m[0], m[1], m[2]);
+            tol *= to_cover->scale;
+          }
+          std::printf(" (%.9g %.9g %.9g tol %.2g)", q.X(), q.Y(), q.Z(), tol);
+        }
+        std::printf("\n");
+      }
+    }
+  }
+  return 0;
+}
+
+// verify COVER SUSPECT SCALE [MODE]: compare_geometry with the reader's precision values times SCALE
+int verify_scaled(const char* a, const char* b, double scale, int mode) {
+  if (!step::init_occt()) return 2;
+  std::printf("read.precision.mode %d val %g, maxprecision.mode %d val %g\n", Interface_Static::IVal("read.precision.mode"),
+              Interface_Static::RVal("read.precision.val"), Interface_Static::IVal("read.maxprecision.mode"),
+              Interface_Static::RVal("read.maxprecision.val"));
+  auto cover = read_cover(a);
+  if (!cover) return 3;
+  Interface_Static::SetRVal("read.maxprecision.val", Interface_Static::RVal("read.maxprecision.val") * scale);
+  Interface_Static::SetRVal("read.precision.val", Interface_Static::RVal("read.precision.val") * scale);
+  if (mode >= 0) Interface_Static::SetIVal("read.maxprecision.mode", mode);
+  if (const char* v = std::getenv("PRECISION")) {  // user precision (mode 1), absolute
+    Interface_Static::SetIVal("read.precision.mode", 1);
+    Interface_Static::SetRVal("read.precision.val", std::atof(v));
+  }
+  std::printf("now read.precision.val %g, maxprecision.mode %d val %g\n", Interface_Static::RVal("read.precision.val"),
+              Interface_Static::IVal("read.maxprecision.mode"), Interface_Static::RVal("read.maxprecision.val"));
+  auto suspect = Suspect::read(b);
+  if (!suspect) return 4;
+  auto g = compare_geometry(*suspect, *cover);
+  if (!g) return 5;
+  std::printf("faces identical %zu reparam %zu modified %zu missing %zu added %zu; nets missing %zu added %zu\n",
+              g->faces.identical, g->faces.reparameterized, g->faces.modified, g->faces.missing, g->faces.added, g->missing,
+              g->added);
+  for (const FaceComparison& f : g->face_list)
+    if (f.verdict == FaceVerdict::modified || f.verdict == FaceVerdict::missing || f.verdict == FaceVerdict::added)
+      std::printf("  %s face cover %lld suspect %lld (%s, #%llu/#%llu): %s\n", to_string(f.verdict),
+                  f.cover_face ? (long long)*f.cover_face : -1LL, f.suspect_face ? (long long)*f.suspect_face : -1LL,
+                  to_string(f.kind), (unsigned long long)f.cover_entity, (unsigned long long)f.suspect_entity, f.why.c_str());
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc >= 5 && std::string(argv[1]) == "verify")
+    return verify_scaled(argv[2], argv[3], std::atof(argv[4]), argc > 5 ? std::atoi(argv[5]) : -1);
+  if (argc == 4 && std::string(argv[1]) == "faces") return faces(argv[2], argv[3]);
   if (argc != 3) return 1;
   auto cover = step::read_step(argv[1]);
   auto suspect = step::read_step(argv[2]);
