@@ -137,7 +137,65 @@ int verify_scaled(const char* a, const char* b, double scale, int mode) {
   return 0;
 }
 
+// vmatch COVER SUSPECT: verify's matching (slotted primitives plus the unmarked nets of the record)
+int vmatch(const char* a, const char* b) {
+  auto cover = read_cover(a);
+  auto suspect = step::read_step(b);
+  if (!cover || !suspect) return 2;
+  CoverRecord all = cover->record;
+  for (const NetRecord& n : cover->record.unmarked_nets) {
+    PrimitiveRecord p;
+    p.fingerprint = n.fingerprint;
+    p.kind = n.kind;
+    auto direction = [](std::uint32_t degree, std::uint32_t poles) {
+      return KnotVector{int(degree), {0.0, 1.0}, {int(degree) + 1, int(poles)}};
+    };
+    p.u = direction(n.structure[0], n.structure[1]);
+    if (n.kind == PrimitiveKind::surface) p.v = direction(n.structure[2], n.structure[3]);
+    p.sample_poles = n.sample_poles;
+    p.anchor = n.anchor;
+    all.primitives.push_back(std::move(p));
+  }
+  const brep::StegoNets nets = brep::all_nets(suspect->shape);
+  const auto m = brep::match(all, nets);
+  std::vector<int> owner(nets.anchors.size(), -1);
+  for (std::size_t k = 0; k < m.size(); ++k)
+    if (m[k]) owner[m[k]->stego_index] = int(k);
+  std::printf("record %zu slotted + %zu unmarked; nets %zu\n", cover->record.primitives.size(),
+              cover->record.unmarked_nets.size(), nets.anchors.size());
+  for (std::size_t k = 0; k < m.size(); ++k)
+    if (!m[k] || !m[k]->by_fingerprint || std::getenv("ALL"))
+      std::printf("prim %zu%s %s anchor %.9g %.9g %.9g: %s %lld\n", k, k >= cover->record.primitives.size() ? " (unmarked)" : "",
+                  structure(all.primitives[k]).c_str(), all.primitives[k].anchor[0], all.primitives[k].anchor[1],
+                  all.primitives[k].anchor[2], m[k] ? (m[k]->by_fingerprint ? "fingerprint" : "tolerant") : "UNMATCHED",
+                  m[k] ? (long long)m[k]->stego_index : -1LL);
+  for (std::size_t i = 0; i < nets.anchors.size(); ++i)
+    if (owner[i] < 0)
+      std::printf("net %zu %s unpaired, anchor %.9g %.9g %.9g\n", i, structure(nets, i).c_str(), nets.anchors[i][0],
+                  nets.anchors[i][1], nets.anchors[i][2]);
+  return 0;
+}
+
+int poles(const char* b, std::size_t i, std::size_t j) {
+  auto suspect = step::read_step(b);
+  if (!suspect) return 2;
+  const brep::StegoNets nets = brep::all_nets(suspect->shape);
+  double d = 0;
+  if (i < nets.surfaces.size()) {
+    const auto &x = nets.surfaces[i], &y = nets.surfaces[j];
+    for (int u = 1; u <= x->NbUPoles(); ++u)
+      for (int v = 1; v <= x->NbVPoles(); ++v) d = std::max(d, x->Pole(u, v).Distance(y->Pole(u, v)));
+  } else {
+    const auto &x = nets.curves[i - nets.surfaces.size()], &y = nets.curves[j - nets.surfaces.size()];
+    for (int u = 1; u <= x->NbPoles(); ++u) d = std::max(d, x->Pole(u).Distance(y->Pole(u)));
+  }
+  std::printf("max pole distance %g (size %g)\n", d, brep::model_size(suspect->shape));
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 5 && std::string(argv[1]) == "poles") return poles(argv[2], std::size_t(std::atol(argv[3])), std::size_t(std::atol(argv[4])));
+  if (argc == 4 && std::string(argv[1]) == "vmatch") return vmatch(argv[2], argv[3]);
   if (argc >= 5 && std::string(argv[1]) == "verify")
     return verify_scaled(argv[2], argv[3], std::atof(argv[4]), argc > 5 ? std::atoi(argv[5]) : -1);
   if (argc == 4 && std::string(argv[1]) == "faces") return faces(argv[2], argv[3]);
@@ -167,6 +225,8 @@ int main(int argc, char** argv) {
                 r.kind == PrimitiveKind::surface ? model->primitives[p].faces.size() : model->primitives[p].edges.size(),
                 m[p] ? (m[p]->by_fingerprint ? "fingerprint" : "tolerant") : "MISSING");
     if (m[p]) std::printf(" -> %zu %s", m[p]->stego_index, structure(nets, m[p]->stego_index).c_str());
+    std::printf(" anchor %.9g %.9g %.9g", r.anchor[0], r.anchor[1], r.anchor[2]);
+    if (m[p]) std::printf(" net anchor %.9g %.9g %.9g", nets.anchors[m[p]->stego_index][0], nets.anchors[m[p]->stego_index][1], nets.anchors[m[p]->stego_index][2]);
     std::printf("\n");
     if (m[p]) continue;
     // nearest suspect anchors (model frame: cover occurrence 0 placed, suspect placed)

@@ -273,9 +273,10 @@ TEST(RobustnessAssembly, SurvivesSimilarityOfAnInstancedPart) {
 
 // Given the duct's record and a suspect holding two copies of every curve, moved by 1e-7 of the
 // model size (no fingerprint matches, the sample-pole pass decides), When the copies carry the
-// same knots and weights, Then every curve primitive pairs (either copy reads the same); When
-// the second copy's middle knot differs by 1e-4 of the domain (another net, another symbol),
-// Then the tie stands and those primitives stay unmatched rather than guessed.
+// same poles, knots and weights, Then every curve primitive pairs (either copy reads the same);
+// When the second copy's middle knot differs by 1e-4 of the domain (another symbol), or its poles
+// by 1e-8 of the size (twin nets, not copies), Then the tie stands and those primitives stay
+// unmatched rather than guessed.
 TEST(RobustnessMatching, CopiesOfOneNetAreNoTieButDifferentKnotsAre) {
   Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
   auto read = step::read_step(generated_model("sample.step", 0));
@@ -286,7 +287,7 @@ TEST(RobustnessMatching, CopiesOfOneNetAreNoTieButDifferentKnotsAre) {
   const brep::StegoNets cover_nets = brep::all_nets(read->shape);
   ASSERT_FALSE(cover_nets.curves.empty());
   const gp_Vec shift(1e-7 * record.model_size, 0, 0);
-  auto suspect = [&](bool same_knots) {
+  auto suspect = [&](bool same_knots, double second_shift_rel = 0) {
     brep::StegoNets s;
     s.surfaces = cover_nets.surfaces;  // untouched: their fingerprints match
     s.anchors.assign(cover_nets.anchors.begin(), cover_nets.anchors.begin() + std::ptrdiff_t(s.surfaces.size()));
@@ -294,6 +295,7 @@ TEST(RobustnessMatching, CopiesOfOneNetAreNoTieButDifferentKnotsAre) {
       for (std::size_t c = 0; c < cover_nets.curves.size(); ++c) {
         auto curve = Handle(Geom_BSplineCurve)::DownCast(cover_nets.curves[c]->Copy());
         curve->Translate(shift);
+        if (copy == 1) curve->Translate(gp_Vec(0, second_shift_rel * record.model_size, 0));
         if (copy == 1 && !same_knots && curve->NbKnots() > 2) {
           const int mid = (curve->NbKnots() + 1) / 2;
           curve->SetKnot(mid, curve->Knot(mid) + 1e-4 * (curve->LastParameter() - curve->FirstParameter()));
@@ -328,6 +330,12 @@ TEST(RobustnessMatching, CopiesOfOneNetAreNoTieButDifferentKnotsAre) {
     unmatched_curves += r.kind == PrimitiveKind::curve && !tied[p];
   }
   EXPECT_EQ(unmatched_curves, with_interior_knots) << "of " << curve_primitives << " curve primitives";
+  // Two nets 1e-8 of the size apart with the same knots are two nets (twins), not copies: a tie.
+  const brep::StegoNets twins_apart = suspect(true, 1e-8);
+  const auto apart = brep::match(record, twins_apart);
+  for (std::size_t p = 0; p < record.primitives.size(); ++p) {
+    if (record.primitives[p].kind == PrimitiveKind::curve) EXPECT_FALSE(apart[p]) << "primitive " << p;
+  }
 }
 
 // The text transforms themselves: a renumbered file is a valid file with ids exactly 1..N, and

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <tuple>
 
 #include "brep/model.h"
 #include "brep/similarity.h"
@@ -53,10 +54,14 @@ constexpr double ambiguity_floor_of_tol = 1e-9 / match_tolerance_rel;
 /// normalised knots, weights up to one common factor) read the same symbols, so the tie does not
 /// matter: IGES writes an edge once per face, and OCCT's IGES reader, which does not sew, gives
 /// each face its own copy of the edge's curve (m5stack Stamp-S3: 94 curves come back as 190, in
-/// identical pairs at one anchor). 1e-9 of the domain is the fit's own default tolerance, far
+/// identical pairs at one anchor; only copies within the matching tolerance of the primitive's
+/// own anchor count). 1e-9 of the domain is the fit's own default tolerance, far
 /// inside one bin of any offset code, so twins that differ by more (two primitives marked with
 /// different symbols) stay a tie.
 constexpr double twin_data_tolerance = 1e-9;
+/// ... and whose sample poles agree to this fraction of the matching tolerance (1e-12 of the
+/// model size): an IGES copy is written from the same curve, so its poles are the same numbers.
+constexpr double twin_pole_tolerance_rel = 1e-7;
 
 double ambiguity_margin(double best_anchor_distance, double tol) {
   return std::min(tol, std::max(ambiguity_floor_of_tol * tol, ambiguity_error_factor * best_anchor_distance));
@@ -150,10 +155,12 @@ SuspectNets suspect_of(const StegoNets& nets) {
 /// (several nets can share corner and mid-edge poles); when two nets are equally near (within
 /// ambiguity_margin), the primitive stays unmatched rather than guessed (a guess that swaps two
 /// slots costs two errors where an erasure costs one), unless every tied net carries the best's
-/// knots and weights (same_mark_data: copies of one net, which read alike). Returns how many
-/// primitives it matched.
+/// knots and weights (same_mark_data: copies of one net, which read alike), in the passes that
+/// `copies_read_alike` (the unmoved ones: a registration of what is left of a symmetric part can
+/// be one of its self-maps, and would pair a primitive with its mirror image's copies, as on
+/// occt__trj6_k1-td-214 rounded). Returns how many primitives it matched.
 std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect, const Similarity& to_cover, double tol,
-                          std::vector<bool>& used, std::vector<std::optional<Match>>& out) {
+                          std::vector<bool>& used, std::vector<std::optional<Match>>& out, bool copies_read_alike = false) {
   std::size_t matched = 0;
   std::vector<std::vector<std::vector<Point3>>> moved(suspect.size());
   std::vector<Point3> anchors(suspect.size());
@@ -171,6 +178,7 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
     struct Candidate {
       std::size_t net;
       std::vector<std::uint8_t> bits;  ///< every orientation within tol, the nearest first
+      unsigned k = 0;                  ///< the symmetry index of the nearest, into moved[net]
       double anchor_d, sample_d;
     };
     std::vector<Candidate> candidates;
@@ -178,15 +186,15 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
       if (used[i] || !same_structure(r, suspect.nets, i)) continue;
       // A net symmetric in its eight samples (a square patch) fits in several orientations, and
       // noise decides which is nearest: all go to the reading, which prefers the cover's own.
-      std::vector<std::pair<double, std::uint8_t>> fits;
+      std::vector<std::tuple<double, std::uint8_t, unsigned>> fits;
       for (unsigned k = 0; k < moved[i].size(); ++k) {
         const double d = max_distance(moved[i][k], r.sample_poles);
-        if (d <= tol) fits.emplace_back(d, std::uint8_t(symmetry_bits(r.kind, k)));
+        if (d <= tol) fits.emplace_back(d, std::uint8_t(symmetry_bits(r.kind, k)), k);
       }
       if (fits.empty()) continue;
       std::sort(fits.begin(), fits.end());
-      Candidate c{i, {}, distance(anchors[i], r.anchor), fits.front().first};
-      for (const auto& f : fits) c.bits.push_back(f.second);
+      Candidate c{i, {}, std::get<2>(fits.front()), distance(anchors[i], r.anchor), std::get<0>(fits.front())};
+      for (const auto& f : fits) c.bits.push_back(std::get<1>(f));
       candidates.push_back(std::move(c));
     }
     if (candidates.empty()) continue;
@@ -199,6 +207,15 @@ std::size_t tolerant_pass(const CoverRecord& record, const SuspectNets& suspect,
     std::optional<MarkData> best_data;
     for (std::size_t k = 1; k < candidates.size() && !tie; ++k) {
       if (candidates[k].anchor_d - best.anchor_d > margin) break;
+      // Copies read alike only where the primitive itself sits: twins whose anchors are far from
+      // the primitive's (the same curve under edges elsewhere, occt__trj6_k1-td-214) stay a tie.
+      if (!copies_read_alike || best.anchor_d > tol) { tie = true; break; }
+      // Copies have the same poles, not merely poles within the tolerance (twin nets 1e-8 of the
+      // size apart are two nets: occt__trj6_k1-td-214).
+      if (max_distance(moved[best.net][best.k], moved[candidates[k].net][candidates[k].k]) > twin_pole_tolerance_rel * tol) {
+        tie = true;
+        break;
+      }
       if (!best_data) best_data = mark_data(r, suspect.nets, best.net, best.bits.front());
       tie = !same_mark_data(*best_data, mark_data(r, suspect.nets, candidates[k].net, candidates[k].bits.front()));
     }
@@ -479,7 +496,7 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
   if (std::count(out.begin(), out.end(), std::nullopt) == 0) return out;
   const SuspectNets suspect = suspect_of(nets);
   const double tol = match_tolerance_rel * (record.model_size > 0 ? record.model_size : 1.0);
-  tolerant_pass(record, suspect, Similarity{}, tol, used, out);
+  tolerant_pass(record, suspect, Similarity{}, tol, used, out, true);
   bool registered = false;
   // An assembly first in the model's frame: one registration of the whole model pairs every
   // instance of a shared primitive, and the instances are told apart by where they sit.
@@ -491,7 +508,7 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
     std::vector<bool> world_used(placed.net.size());
     for (std::size_t w = 0; w < placed.net.size(); ++w) world_used[w] = used[placed.net[w]];
     std::vector<std::optional<Match>> world_out(world.record.primitives.size());
-    tolerant_pass(world.record, world_suspect, Similarity{}, tol, world_used, world_out);  // baked in place (IGES)
+    tolerant_pass(world.record, world_suspect, Similarity{}, tol, world_used, world_out, true);  // baked in place (IGES)
     std::optional<Similarity> world_t;
     registered = registration_rounds(world.record, world_suspect, tol, world_used, world_out, choice, choices, &world_t);
     if (registration != nullptr) *registration = world_t;
