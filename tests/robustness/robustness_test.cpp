@@ -334,7 +334,9 @@ TEST(RobustnessMatching, CopiesOfOneNetAreNoTieButDifferentKnotsAre) {
   const brep::StegoNets twins_apart = suspect(true, 1e-8);
   const auto apart = brep::match(record, twins_apart);
   for (std::size_t p = 0; p < record.primitives.size(); ++p) {
-    if (record.primitives[p].kind == PrimitiveKind::curve) EXPECT_FALSE(apart[p]) << "primitive " << p;
+    if (record.primitives[p].kind == PrimitiveKind::curve) {
+      EXPECT_FALSE(apart[p]) << "primitive " << p;
+    }
   }
 }
 
