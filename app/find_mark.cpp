@@ -47,7 +47,7 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
     return found;
   }
 
-  auto registry = Registry::open(source.registry);
+  auto registry = Registry::open_existing(source.registry);
   if (!registry) return Unexpected(registry.error());
   auto candidates = registry->find_covers(suspect->fingerprints());
   if (!candidates) return Unexpected(candidates.error());

@@ -183,6 +183,14 @@ TEST_F(Cli, BadInputGivesItsExitCodeAndNoOutput) {
   EXPECT_EQ(parse(r)["capacity"]["max_payload_bytes"].get<int>(), 0);
   EXPECT_EQ(knotmark({"embed", box.string(), "-o", out.string(), "--key", key_, "--message", "x"}).code, 3);
   EXPECT_FALSE(fs::exists(out));
+  // A mistyped registry is an unreadable input for a lookup, and no empty registry appears.
+  const fs::path typo = dir_ / "marks-typo.db";
+  for (const char* command : {"extract", "verify"}) {
+    const Ran lookup = knotmark({command, sample_model().string(), "--registry", typo.string(), "--key", key_});
+    EXPECT_EQ(lookup.code, 2) << command << ": " << lookup.err;
+    EXPECT_NE(lookup.err.find("no such registry"), std::string::npos) << command << ": " << lookup.err;
+  }
+  EXPECT_FALSE(fs::exists(typo));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "knotmark/registry.h"
@@ -171,6 +172,38 @@ TEST_F(RegistryTest, SeveralProcessesWriteAtOnce) {
 
 TEST_F(RegistryTest, AnUnwritableLocationIsAnIoError) {
   auto registry = Registry::open(dir_ / "no" / "such" / "dir" / "r.db");
+  ASSERT_FALSE(registry);
+  EXPECT_EQ(registry.error().code, Errc::io_error);
+}
+
+TEST_F(RegistryTest, ALookupOfAMissingRegistryCreatesNothing) {
+  const auto path = dir_ / "typo.db";
+  auto registry = Registry::open_existing(path);
+  ASSERT_FALSE(registry);
+  EXPECT_EQ(registry.error().code, Errc::io_error);
+  EXPECT_NE(registry.error().message.find("no such registry"), std::string::npos) << registry.error().message;
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST_F(RegistryTest, ALookupFindsWhatWasStored) {
+  const auto path = dir_ / "r.db";
+  {
+    auto registry = Registry::open(path);
+    ASSERT_TRUE(registry);
+    ASSERT_TRUE(registry->add_cover(fingerprint_of(1000), "a.step", "aa", sample_record(0, 3)));
+  }
+  auto registry = Registry::open_existing(path);
+  ASSERT_TRUE(registry) << registry.error().message;
+  auto matches = registry->find_covers(std::vector<Fingerprint>{fingerprint_of(1)});
+  ASSERT_TRUE(matches);
+  ASSERT_EQ(matches->size(), 1u);
+  EXPECT_EQ(registry->cover(matches->front().cover_id)->source_name, "a.step");
+}
+
+TEST_F(RegistryTest, ALookupOfAFileThatIsNoRegistryIsAnIoError) {
+  const auto path = dir_ / "part.step";
+  std::ofstream(path) << "ISO-10303-21;\nHEADER;\nENDSEC;\n";
+  auto registry = Registry::open_existing(path);
   ASSERT_FALSE(registry);
   EXPECT_EQ(registry.error().code, Errc::io_error);
 }

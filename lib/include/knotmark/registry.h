@@ -58,6 +58,9 @@ class Registry {
  public:
   /// Opens or creates the registry file. Errors: io_error.
   static Result<Registry> open(const std::filesystem::path& path);
+  /// Opens a registry that must already exist, for a lookup: a mistyped path is an io_error, not
+  /// a new empty registry. Errors: io_error (no such file, not a registry).
+  static Result<Registry> open_existing(const std::filesystem::path& path);
   Registry(Registry&&) noexcept;
   Registry& operator=(Registry&&) noexcept;
   ~Registry();
@@ -83,6 +86,7 @@ class Registry {
  private:
   struct Impl;
   explicit Registry(std::unique_ptr<Impl> impl);
+  static Result<Registry> open_with(const std::filesystem::path& path, int sqlite_flags);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -111,8 +111,7 @@ void add_structures(SQLite::Database& db, std::int64_t cover_id, const CoverReco
 }  // namespace
 
 struct Registry::Impl {
-  explicit Impl(const std::filesystem::path& path)
-      : db(path.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE, busy_timeout_ms) {}
+  Impl(const std::filesystem::path& path, int flags) : db(path.string(), flags, busy_timeout_ms) {}
   SQLite::Database db;
 };
 
@@ -121,9 +120,23 @@ Registry::Registry(Registry&&) noexcept = default;
 Registry& Registry::operator=(Registry&&) noexcept = default;
 Registry::~Registry() = default;
 
-Result<Registry> Registry::open(const std::filesystem::path& path) {
+namespace {
+const int create_if_absent = SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE;
+const int must_exist = SQLite::OPEN_READWRITE;
+}  // namespace
+
+Result<Registry> Registry::open(const std::filesystem::path& path) { return open_with(path, create_if_absent); }
+
+Result<Registry> Registry::open_existing(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return fail(Errc::io_error, path.string() + ": no such registry");
+  return open_with(path, must_exist);
+}
+
+Result<Registry> Registry::open_with(const std::filesystem::path& path, int sqlite_flags) {
   try {
-    auto impl = std::make_unique<Impl>(path);
+    auto impl = std::make_unique<Impl>(path, sqlite_flags);
     impl->db.exec("PRAGMA journal_mode=WAL");
     impl->db.exec("PRAGMA foreign_keys=ON");
     SQLite::Transaction transaction(impl->db, SQLite::TransactionBehavior::IMMEDIATE);
