@@ -12,7 +12,8 @@ target_sources(knotmark_knotmark PRIVATE ${KNOTMARK_STEP_TEXT_SOURCES})
 target_sources(knotmark_knotmark PRIVATE
   occt_reader.cpp
   mark_text.cpp
-  pipeline.cpp)
+  pipeline.cpp
+  verify.cpp)
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)
 
 # The XDE half of the reader and writer (xde_module.cpp), a module loaded with dlopen only when
