@@ -67,6 +67,20 @@ TEST(HelperBudget, CapCountsTheCallerAndHelpersAlreadyRunning) {
   EXPECT_EQ(again.count(), 2u);
 }
 
+TEST(HelperBudget, ACoreIsBusyOnlyWhenTheAverageAndThePresentBothSaySo) {
+  // A script's previous run still weighs in the minute's average; nothing runs now: idle.
+  EXPECT_EQ(idle_cores_of(2, 1.05, 0), 2u);
+  // Other work runs now, but the average says the cores were free: a blip, the average decides.
+  EXPECT_EQ(idle_cores_of(2, 0.2, 3), 1u);
+  // Both busy: no helper; one core's worth of other work leaves the other core.
+  EXPECT_EQ(idle_cores_of(2, 6.5, 7), 0u);
+  EXPECT_EQ(idle_cores_of(2, 1.4, 1), 1u);
+  EXPECT_EQ(idle_cores_of(2, 1.4, 2), 0u);
+  // Without the runnable count, the average alone.
+  EXPECT_EQ(idle_cores_of(2, 1.05, std::nullopt), 0u);
+  EXPECT_EQ(idle_cores_of(8, 2.5, std::nullopt), 5u);
+}
+
 TEST(HelperBudget, WithoutCapNeverMoreThanTheOtherCores) {
   const ThreadCap cap(nullptr);
   EXPECT_LE(idle_cores(), std::max(1u, std::thread::hardware_concurrency()));

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <mutex>
 #include <string_view>
 #include <thread>
@@ -36,14 +37,42 @@ std::optional<std::size_t> parse_thread_cap(const char* value) {
   return n;
 }
 
+std::size_t idle_cores_of(std::size_t cores, double load_average, std::optional<std::size_t> others_running) {
+  const double busy = others_running ? std::min(load_average, double(*others_running)) : load_average;
+  const double idle = double(cores) - busy;
+  return idle >= 1.0 ? std::size_t(idle) : 0;
+}
+
+namespace {
+
+/// The threads runnable on the machine now, the caller's included: the fourth field of
+/// /proc/loadavg ("running/total"). Nullopt where there is no such file.
+std::optional<std::size_t> running_now() {
+  std::ifstream in("/proc/loadavg");
+  double one = 0, five = 0, fifteen = 0;
+  std::size_t running = 0;
+  char slash = 0;
+  if (!(in >> one >> five >> fifteen >> running >> slash) || slash != '/') return std::nullopt;
+  return running;
+}
+
 /// On a busy machine (or under `knotmark batch`, whose workers are processes) a second thread only
 /// shares the same time slice and costs a few per cent in contention (measured: load 6–9 on two
-/// cores, 4 % more CPU and no gain).
-std::size_t idle_cores() {
+/// cores, 4 % more CPU and no gain). `own_helpers`: this process's helpers now running, which
+/// the runnable count holds besides the caller.
+std::size_t idle_cores_now(std::size_t own_helpers) {
   double load = 0;
   if (::getloadavg(&load, 1) != 1) return 0;
-  const double idle = double(cores()) - load;
-  return idle >= 1.0 ? std::size_t(idle) : 0;
+  std::optional<std::size_t> others = running_now();
+  if (others) *others = *others > 1 + own_helpers ? *others - 1 - own_helpers : 0;
+  return idle_cores_of(cores(), load, others);
+}
+
+}  // namespace
+
+std::size_t idle_cores() {
+  const std::lock_guard<std::mutex> lock(budget_mutex);
+  return idle_cores_now(helpers_running);
 }
 
 Helpers::Helpers(std::size_t wanted) {
@@ -51,8 +80,8 @@ Helpers::Helpers(std::size_t wanted) {
   // Read at every reservation, so that a test can switch modes with setenv between calls.
   const std::optional<std::size_t> cap = parse_thread_cap(std::getenv("KNOTMARK_THREADS"));
   // The caller's thread holds a core of its own: at most cores - 1 helpers without a cap.
-  const std::size_t limit = cap ? *cap - 1 : std::min(idle_cores(), cores() - 1);
   const std::lock_guard<std::mutex> lock(budget_mutex);
+  const std::size_t limit = cap ? *cap - 1 : std::min(idle_cores_now(helpers_running), cores() - 1);
   count_ = std::min(wanted, limit > helpers_running ? limit - helpers_running : 0);
   helpers_running += count_;
 }

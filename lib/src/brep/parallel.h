@@ -1,7 +1,7 @@
 #pragma once
 // Internal: how many threads the library's parallel parts may use (discovery's tasks, the check's
 // two integral sides, embed's re-read beside its check). One policy for the whole process: a
-// helper thread starts only on a core that the last minute's load average leaves idle, and no more
+// helper thread starts only on a core that other work leaves idle (idle_cores), and no more
 // helpers run at once than KNOTMARK_THREADS allows. None of these parallel parts changes a result:
 // each task writes its own place, so the thread count decides only the time.
 
@@ -13,11 +13,19 @@ namespace knotmark::brep {
 
 /// The cap that KNOTMARK_THREADS gives (threads per process, the caller's included): a whole
 /// number from 1 (no helper threads) to 1024, surrounded by nothing but blanks. Nullopt for an
-/// unset, empty or malformed value (then the load-average policy alone decides).
+/// unset, empty or malformed value (then idle_cores() alone decides).
 std::optional<std::size_t> parse_thread_cap(const char* value);
 
-/// The cores that the last minute's load average leaves idle (0 when it cannot be read).
+/// The cores that other work leaves idle: a core counts as busy only when both the last minute's
+/// load average and the threads runnable now (besides the caller and this process's helpers)
+/// say so. The average alone lags: after a previous process of a script has ended it still
+/// counts that process for a minute, so a sequence of runs on an idle machine would never get
+/// its second core; the runnable count alone would deny a helper for a momentary blip.
+/// 0 when the load average cannot be read.
 std::size_t idle_cores();
+
+/// idle_cores' rule on given figures (others_running nullopt: the load average alone).
+std::size_t idle_cores_of(std::size_t cores, double load_average, std::optional<std::size_t> others_running);
 
 /// Helper threads reserved from the process's budget for one parallel section, returned when
 /// it ends. Without KNOTMARK_THREADS the budget is the idle cores (idle_cores()) less the helpers
