@@ -15,6 +15,7 @@
 #include "brep/model.h"
 #include "knotmark/knotmark.h"
 #include "step/occt_reader.h"
+#include "step/suspect_access.h"
 #include <Interface_Static.hxx>
 #include <cstdlib>
 
@@ -142,20 +143,7 @@ int vmatch(const char* a, const char* b) {
   auto cover = read_cover(a);
   auto suspect = step::read_step(b);
   if (!cover || !suspect) return 2;
-  CoverRecord all = cover->record;
-  for (const NetRecord& n : cover->record.unmarked_nets) {
-    PrimitiveRecord p;
-    p.fingerprint = n.fingerprint;
-    p.kind = n.kind;
-    auto direction = [](std::uint32_t degree, std::uint32_t poles) {
-      return KnotVector{int(degree), {0.0, 1.0}, {int(degree) + 1, int(poles)}};
-    };
-    p.u = direction(n.structure[0], n.structure[1]);
-    if (n.kind == PrimitiveKind::surface) p.v = direction(n.structure[2], n.structure[3]);
-    p.sample_poles = n.sample_poles;
-    p.anchor = n.anchor;
-    all.primitives.push_back(std::move(p));
-  }
+  const CoverRecord all = with_unmarked_nets(cover->record);
   const brep::StegoNets nets = brep::all_nets(suspect->shape);
   const auto m = brep::match(all, nets);
   std::vector<int> owner(nets.anchors.size(), -1);

@@ -25,4 +25,8 @@ MarkOptions normalised(MarkOptions options);
 /// one more MAC check: the chance of a false mark stays ~8·2^-64).
 inline constexpr std::size_t max_registration_choices = 8;
 
+/// `record` with its unmarked nets (record format 3) appended as primitives without slots, so
+/// that verify's matcher pairs them like the slotted ones (verify.cpp).
+CoverRecord with_unmarked_nets(const CoverRecord& record);
+
 }  // namespace knotmark

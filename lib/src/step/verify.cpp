@@ -25,6 +25,25 @@
 
 namespace knotmark {
 
+CoverRecord with_unmarked_nets(const CoverRecord& record) {
+  CoverRecord all = record;
+  for (const NetRecord& n : record.unmarked_nets) {
+    PrimitiveRecord p;
+    p.fingerprint = n.fingerprint;
+    p.kind = n.kind;
+    // Only degree and pole count matter to the matcher: {0, 1} with end multiplicities that sum to them.
+    auto direction = [](std::uint32_t degree, std::uint32_t poles) {
+      return KnotVector{int(degree), {0.0, 1.0}, {int(degree) + 1, int(poles)}};
+    };
+    p.u = direction(n.structure[0], n.structure[1]);
+    if (n.kind == PrimitiveKind::surface) p.v = direction(n.structure[2], n.structure[3]);
+    p.sample_poles = n.sample_poles;
+    p.anchor = n.anchor;
+    all.primitives.push_back(std::move(p));
+  }
+  return all;
+}
+
 const char* to_string(FaceVerdict verdict) noexcept {
   switch (verdict) {
     case FaceVerdict::identical: return "identical";
@@ -453,22 +472,7 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
                            std::optional<InstanceFrames>& frames) {
   const bool detailed = std::all_of(record.unmarked_nets.begin(), record.unmarked_nets.end(),
                                     [](const NetRecord& n) { return !n.sample_poles.empty(); });
-  CoverRecord all = record;
-  if (detailed)
-    for (const NetRecord& n : record.unmarked_nets) {
-      PrimitiveRecord p;
-      p.fingerprint = n.fingerprint;
-      p.kind = n.kind;
-      // Only degree and pole count matter to the matcher: {0, 1} with end multiplicities that sum to them.
-      auto direction = [](std::uint32_t degree, std::uint32_t poles) {
-        return KnotVector{int(degree), {0.0, 1.0}, {int(degree) + 1, int(poles)}};
-      };
-      p.u = direction(n.structure[0], n.structure[1]);
-      if (n.kind == PrimitiveKind::surface) p.v = direction(n.structure[2], n.structure[3]);
-      p.sample_poles = n.sample_poles;
-      p.anchor = n.anchor;
-      all.primitives.push_back(std::move(p));
-    }
+  const CoverRecord all = detailed ? with_unmarked_nets(record) : record;
   std::vector<brep::InstancePair> instances;
   std::vector<std::optional<brep::Match>> matches = brep::match(all, nets, choice, choices, &registration, &instances);
   std::vector<bool> paired(nets.surfaces.size() + nets.curves.size(), false);
