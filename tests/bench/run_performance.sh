@@ -9,7 +9,8 @@
 #   REPEATS=3            runs per measurement; the median is reported (the machine is shared)
 #   CORPUS=/work/shared/corpus/files   real STEP files (skipped when absent)
 #   CORPUS_MAX_BYTES=0   skip corpus files larger than this (0: no limit)
-#   GENERATED="12x3 24x6 48x12 96x24"  sample models, SIDESxSECTIONS (bigger lofts)
+#   GENERATED="12x3 24x6 48x12 48x12x4 48x12x20"  sample models, SIDESxSECTIONS[xCOPIES] (bigger
+#                        lofts; COPIES ducts side by side in one file: 48x12x20 is 52 MB)
 #   BATCH_FILES=8        generated files in the batch throughput folder
 #   OUT=docs/PERFORMANCE.md
 set -euo pipefail
@@ -19,7 +20,7 @@ build=$(cd "${1:-$repo/build-bench}" && pwd)
 repeats=${REPEATS:-3}
 corpus=${CORPUS:-$repo/../shared/corpus/files}
 corpus_max=${CORPUS_MAX_BYTES:-0}
-generated=${GENERATED:-"12x3 24x6 48x12 96x24"}
+generated=${GENERATED:-"12x3 24x6 48x12 48x12x4 48x12x20"}
 batch_files=${BATCH_FILES:-8}
 out=${OUT:-$repo/docs/PERFORMANCE.md}
 
@@ -104,10 +105,11 @@ fi
 
 mkdir -p "$work/gen"
 for g in $generated; do
-  sides=${g%x*}; sections=${g#*x}
-  model=$work/gen/loft_${sides}x${sections}.step
-  "$sample" "$model" --sides "$sides" --sections "$sections" > /dev/null 2>&1 || { echo "cannot generate $g" >&2; continue; }
-  measure_file generated "loft_${sides}x${sections}" "$model"
+  IFS=x read -r sides sections copies <<< "$g"
+  model=$work/gen/loft_$g.step
+  "$sample" "$model" --sides "$sides" --sections "$sections" --copies "${copies:-1}" > /dev/null 2>&1 ||
+    { echo "cannot generate $g" >&2; continue; }
+  measure_file generated "loft_$g" "$model"
 done
 
 # Batch throughput: the same folder of generated models with -j 1 and -j 2 (fresh output each run).
