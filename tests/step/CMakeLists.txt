@@ -30,6 +30,9 @@ add_dependencies(step_faces_tests knotmark_sample_model)
 knotmark_test(step_wet_paper_tests PREFIX "step." SOURCES wet_paper_test.cpp LIBS knotmark::knotmark)
 target_compile_definitions(step_wet_paper_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
 add_dependencies(step_wet_paper_tests knotmark_sample_model)
+knotmark_test(step_pcurve_tests PREFIX "step." SOURCES pcurve_test.cpp LIBS knotmark::knotmark)
+target_compile_definitions(step_pcurve_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
+add_dependencies(step_pcurve_tests knotmark_sample_model)
 
 # Embed's re-read of its output: from memory as from the file, and the same output whether it ran
 # beside the check or after it (KNOTMARK_THREADS); two corpus files skipped without the corpus.

@@ -1,6 +1,7 @@
 // Every corpus file through the file-level pipeline (issue 5): mark it; then (a) the output is a
 // clean splice of the input (only rewritten and appended instances differ); (b) plain OCCT reads
-// the output into the original's shape within the exactness bounds; (c) extraction from
+// the output into the original's shape within the exactness bounds; (c) every pcurve that shares
+// its edge curve's parameter in the input still does in the output; (d) extraction from
 // (original file, marked file) returns the message with no erasure. A file without capacity must
 // be refused with no output.
 #include <gtest/gtest.h>
@@ -13,7 +14,9 @@
 #include <filesystem>
 #include <map>
 
+#include <BRepBndLib.hxx>
 #include <BRepGProp.hxx>
+#include <Bnd_Box.hxx>
 #include <BRep_Tool.hxx>
 #include <GProp_GProps.hxx>
 #include <TopExp.hxx>
@@ -27,6 +30,7 @@
 #include "step/occt_reader.h"
 #include "step/part21.h"
 #include "step/splice.h"
+#include "same_parameter.h"
 
 namespace knotmark {
 namespace {
@@ -91,6 +95,10 @@ ReaderSlack reader_slack(const TopoDS_Shape& shape) {
   const double area = surface.Mass(), volume = std::abs(solid.Mass());
   return {area > 0 ? length_tolerance / area : 0, volume > 0 ? area * max_tolerance / volume : 0};
 }
+
+/// A pcurve shares its edge curve's parameter when |S(p(t)) − C(t)| stays within this share of the
+/// model size (OCCT's reader asks for its precision, 1e-7 mm and up, on models of 10–1000 mm).
+constexpr double same_parameter_rel = 1e-7;
 
 class PipelineCorpus : public ::testing::TestWithParam<std::string> {
  protected:
@@ -179,7 +187,26 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
     require(c.area_drift_rel <= std::max({1e-10, 2 * c.area_noise_rel, slack.area_rel}), "area drift" + figures);
     require(c.volume_drift_rel <= std::max({1e-10, 2 * c.volume_noise_rel, slack.volume_rel}), "volume drift" + figures);
 
-    // (c) extraction from the files returns the message, every slot read.
+    // (c) every pcurve that shares its edge curve's parameter in the original (as written; OCCT's
+    // reader keeps only those) still does in the marked file.
+    Bnd_Box box;
+    BRepBndLib::Add(cover->shape, box);
+    const double size = std::sqrt(box.SquareExtent());
+    const auto before = test::pcurve_deviations(in, size), after = test::pcurve_deviations(out, size);
+    std::size_t shared = 0, lost = 0;
+    for (const auto& [id, d] : before) {
+      if (d > same_parameter_rel) continue;
+      ++shared;
+      const auto it = after.find(id);
+      if (it == after.end() || it->second > 2 * d + 1e-12) {
+        if (lost++ < 3) std::cout << "[pcurve] #" << id << ": " << d << " -> " << (it == after.end() ? -1 : it->second) << '\n';
+      }
+    }
+    std::cout << "[pcurves] " << before.size() << " on B-spline surfaces, " << shared << " sharing their edge curve's parameter, "
+              << lost << " of them lost it\n";
+    require(lost == 0, std::to_string(lost) + " pcurves no longer share their edge curve's parameter");
+
+    // (d) extraction from the files returns the message, every slot read.
     auto suspect = Suspect::read(out);
     auto cover_record = read_cover(in, options);
     if (!require(suspect && cover_record, "cannot read suspect or cover")) return;

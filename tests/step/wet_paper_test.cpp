@@ -11,6 +11,7 @@
 #include <random>
 #include <unistd.h>
 
+#include "exactness.h"
 #include "sample_suite.h"
 #include "brep/embed_model.h"
 #include "knotmark/brep.h"
@@ -44,30 +45,6 @@ std::size_t expect_message_back(const fs::path& out, const Cover& cover, const S
   std::size_t unchanged = 0;
   for (const SlotEvidence& e : extraction->evidence) unchanged += e.erasure == "unchanged";
   return unchanged;
-}
-
-/// The exactness figures of `out` against the file it was marked from, both read again by OCCT
-/// (as step.Corpus checks them: the reader rebuilds some pcurves, so area and volume go by the
-/// integrator's noise, and the boundary figure, which reads those pcurves, is not asked). A file
-/// without pcurves (cornetta) is projected anew by the reader, whose approximation moves area and
-/// volume far more (step.Corpus's reader slack): there `with_properties` is false and the
-/// in-memory check, which the splice reproduces bit for bit, stands for them.
-void expect_exact(const fs::path& in, const fs::path& out, bool with_properties = true) {
-  auto cover = step::read_step(in);
-  auto stego = step::read_step(out);
-  ASSERT_TRUE(cover && stego);
-  auto check = check_mark(cover->shape, stego->shape);
-  ASSERT_TRUE(check) << check.error().message;
-  const MarkCheck& c = *check;
-  EXPECT_TRUE(c.valid_before && c.valid_after) << c.summary();
-  EXPECT_EQ(c.faces_before, c.faces_after) << c.summary();
-  EXPECT_EQ(c.edges_before, c.edges_after) << c.summary();
-  EXPECT_LE(c.max_eval_deviation_rel, 1e-12) << c.summary();
-  EXPECT_LE(c.max_projection_deviation_rel, 1e-12) << c.summary();
-  EXPECT_EQ(c.primitives_unmatched, 0u) << c.summary();
-  if (!with_properties) return;
-  EXPECT_LE(c.area_drift_rel, std::max(1e-10, 2 * c.area_noise_rel)) << c.summary();
-  EXPECT_LE(c.volume_drift_rel, std::max(1e-10, 2 * c.volume_noise_rel)) << c.summary();
 }
 
 class WetPaper : public test::SampleSuite<WetPaper> {
@@ -110,7 +87,7 @@ TEST_F(WetPaper, AFaceThatFailsWhenMarkedKeepsItsPrimitivesUnmarked) {
 
   ASSERT_TRUE(fs::exists(out));
   EXPECT_GE(expect_message_back(out, summary->cover, key), summary->slots_unmarked);
-  expect_exact(sample(), out);
+  test::expect_exact(sample(), out);
 }
 
 TEST_F(WetPaper, TooManyFailingSlotsRefuseWithNothingWritten) {

@@ -1,7 +1,10 @@
 #include "step/mark_text.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <set>
 
 namespace knotmark::step {
@@ -17,6 +20,10 @@ constexpr int max_pcurve_degree = max_bspline_degree / 2;
 /// A 2-D LINE has no range of its own; its B-spline image covers the surface domain widened by
 /// this share of each side, which holds every use of the line on a face of that surface.
 constexpr double line_domain_margin = 0.01;
+
+/// A pcurve is written on its edge curve's parameter when S(p(t)) and C(t) agree to this share of
+/// the surface net's box diagonal: far below any other parameterization's misfit, far above rounding.
+constexpr double same_parameter_rel = 1e-6;
 
 /// Poles closer than this share of the net's box diagonal coincide (a side collapsed to a point).
 constexpr double collapsed_side_rel = 1e-9;
@@ -122,9 +129,13 @@ Result<Nurbs> nurbs_of(const Part21File& file, const BsplineView& view) {
   return n;
 }
 
-// A 2-D LINE p(t) = P + t·magnitude·D as a degree-1 B-spline on the same parameter, over the part
-// of the line inside `domain` (widened by line_domain_margin).
-Result<Nurbs> line_nurbs(const Part21File& file, std::uint64_t id, Interval du, Interval dv) {
+// A 2-D LINE p(t) = P + t·v (v = magnitude·D).
+struct Line2d {
+  double p[2], v[2];
+  std::string name;  ///< the name token as written
+};
+
+Result<Line2d> line_of(const Part21File& file, std::uint64_t id) {
   auto line = record_of(file, id, "LINE");
   if (!line) return Unexpected(line.error());
   const Record& lr = line->records.front();
@@ -137,30 +148,121 @@ Result<Nurbs> line_nurbs(const Part21File& file, std::uint64_t id, Interval du, 
       point->size() != 2 || direction->size() != 2)
     return fail(Errc::parse_error, params_error(id, "LINE that is not 2-D"));
   const double m = vr.params[2].real;
-  const double p[2] = {(*point)[0], (*point)[1]};
-  const double v[2] = {m * (*direction)[0], m * (*direction)[1]};
+  return Line2d{{(*point)[0], (*point)[1]}, {m * (*direction)[0], m * (*direction)[1]},
+                lr.params.empty() ? "''" : std::string(file.text(lr.params[0].text))};
+}
+
+// The parameters t where the line lies inside the surface domain du × dv widened by
+// line_domain_margin.
+Result<Interval> line_range(const Line2d& line, std::uint64_t id, Interval du, Interval dv) {
   const Interval box[2] = {du, dv};
   double t0 = -HUGE_VAL, t1 = HUGE_VAL;
   for (int k = 0; k < 2; ++k) {
     const double margin = line_domain_margin * box[k].length();
     const double lo = box[k].lo - margin, hi = box[k].hi + margin;
-    if (v[k] == 0.0) {
-      if (p[k] < lo || p[k] > hi) return fail(Errc::not_mobius_image, params_error(id, "LINE outside its surface"));
+    if (line.v[k] == 0.0) {
+      if (line.p[k] < lo || line.p[k] > hi) return fail(Errc::not_mobius_image, params_error(id, "LINE outside its surface"));
       continue;
     }
-    double a = (lo - p[k]) / v[k], b = (hi - p[k]) / v[k];
+    double a = (lo - line.p[k]) / line.v[k], b = (hi - line.p[k]) / line.v[k];
     if (a > b) std::swap(a, b);
     t0 = std::max(t0, a);
     t1 = std::min(t1, b);
   }
   if (!(t0 < t1) || !std::isfinite(t0) || !std::isfinite(t1))
     return fail(Errc::not_mobius_image, params_error(id, "LINE does not cross its surface"));
+  return Interval{t0, t1};
+}
+
+// The line as a degree-1 B-spline on the same parameter, over t.
+Nurbs line_nurbs(const Line2d& line, Interval t) {
   Nurbs n;
-  n.knots = {1, {t0, t1}, {2, 2}};
+  n.knots = {1, {t.lo, t.hi}, {2, 2}};
   n.dim = 2;
-  n.poles = {p[0] + t0 * v[0], p[1] + t0 * v[1], p[0] + t1 * v[0], p[1] + t1 * v[1]};
+  n.poles = {line.p[0] + t.lo * line.v[0], line.p[1] + t.lo * line.v[1],
+             line.p[0] + t.hi * line.v[0], line.p[1] + t.hi * line.v[1]};
   n.weights = {1.0, 1.0};
   return n;
+}
+
+// A B-spline entity's 3-D poles as a curve of homogeneous points (w·x, w·y, w·z, w) with unit
+// weights, so that math's evaluate sums them the way the rational entity does. `row` picks the
+// poles [row][j] of a surface along v, or a curve's poles (row 0).
+Result<Nurbs> homogeneous_row(const Part21File& file, const BsplineView& view, std::size_t row, const KnotVector& knots) {
+  Nurbs n;
+  n.knots = knots;
+  n.dim = 4;
+  for (std::size_t j = 0; j < view.control_points[row].size(); ++j) {
+    auto xyz = point_coordinates(file, view.control_points[row][j]);
+    if (!xyz || xyz->size() != 3) return fail(Errc::parse_error, params_error(view.id, "control point not 3-D"));
+    const double w = view.rational ? view.weights[row][j] : 1.0;
+    n.poles.insert(n.poles.end(), {w * (*xyz)[0], w * (*xyz)[1], w * (*xyz)[2], w});
+    n.weights.push_back(1.0);
+  }
+  return n;
+}
+
+std::array<double, 3> dehomogenize(const std::vector<double>& h) { return {h[0] / h[3], h[1] / h[3], h[2] / h[3]}; }
+
+// Whether S(p(t)) = C(t) at the ends and the middle of C's domain, within same_parameter_rel of
+// the surface net's size, `p` being a pcurve written on C's parameter: the pcurve then shares the
+// edge curve's parameterization, and the curve's map must carry it along (otherwise OCCT's reader
+// finds the pair off by up to the map's displacement, drops our pcurve and projects its own).
+bool traces_on_same_parameter(const Part21File& file, const BsplineView& surface,
+                              const std::function<std::array<double, 2>(double)>& p, const BsplineView& curve) {
+  std::vector<Nurbs> columns;  // surface rows along v, homogeneous
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (std::size_t i = 0; i < surface.u_count(); ++i) {
+    auto row = homogeneous_row(file, surface, i, surface.v);
+    if (!row) return false;
+    for (std::size_t j = 0; j < row->weights.size(); ++j)
+      for (int k = 0; k < 3; ++k) {
+        const double x = row->poles[4 * j + k] / row->poles[4 * j + 3];
+        lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+      }
+    columns.push_back(std::move(*row));
+  }
+  auto c = homogeneous_row(file, curve, 0, curve.u);
+  if (!c || columns.empty()) return false;
+  const double tol = same_parameter_rel * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  const Interval domain = curve.u.domain();
+  for (double t : {domain.lo, 0.5 * (domain.lo + domain.hi), domain.hi}) {
+    const std::array<double, 2> uv = p(t);
+    Nurbs across{surface.u, 4, {}, std::vector<double>(columns.size(), 1.0)};
+    for (const Nurbs& column : columns) {
+      const std::vector<double> h = evaluate(column, uv[1]);
+      if (h.size() != 4) return false;
+      across.poles.insert(across.poles.end(), h.begin(), h.end());
+    }
+    const std::vector<double> hs = evaluate(across, uv[0]), hc = evaluate(*c, t);
+    if (hs.size() != 4 || hc.size() != 4 || !(hs[3] > 0) || !(hc[3] > 0)) return false;
+    const auto s = dehomogenize(hs), e = dehomogenize(hc);
+    if (!(std::hypot(s[0] - e[0], s[1] - e[1], s[2] - e[2]) <= tol)) return false;
+  }
+  return true;
+}
+
+// The edge curve's map g moved onto a B-spline pcurve's own domain, when the pcurve is written on
+// the curve's parameter moved affinely end to end, A(t) = α·t + β (domains [t0, t1] → [p0, p1], in
+// either sense): then g_p = A∘g∘A⁻¹, again rational-linear. Otherwise none (the pcurve keeps its
+// parameter, and the pair its mismatch: what OCCT's reader makes of it is unchanged).
+std::optional<MobiusMap> transported_map(const Part21File& file, const BsplineView& surface, const Nurbs& pcurve,
+                                         std::uint64_t curve_id, const MobiusMap& g) {
+  auto curve = view_bspline(file, curve_id);
+  if (!curve) return std::nullopt;
+  const Interval t = curve->u.domain(), p = pcurve.knots.domain();
+  for (const bool reversed : {false, true}) {
+    const double alpha = (reversed ? p.lo - p.hi : p.hi - p.lo) / t.length();
+    const double beta = (reversed ? p.hi : p.lo) - alpha * t.lo;
+    const auto on_pcurve = [&](double u) {
+      const std::vector<double> uv = evaluate(pcurve, alpha * u + beta);
+      return uv.size() == 2 ? std::array<double, 2>{uv[0], uv[1]} : std::array<double, 2>{HUGE_VAL, HUGE_VAL};
+    };
+    if (!traces_on_same_parameter(file, surface, on_pcurve, *curve)) continue;
+    const auto A = [&](double u) { return alpha * u + beta; };
+    return MobiusMap::centred(A(g.centre()), A(g.centre_image()), g.slope(), g.kappa() / alpha);
+  }
+  return std::nullopt;
 }
 
 // `#id=( BOUNDED_CURVE() B_SPLINE_CURVE(..) ... REPRESENTATION_ITEM(name) );` in OCCT's layout,
@@ -349,6 +451,7 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
   struct PcurveMaps {
     const EntityMaps* surface = nullptr;
     const MobiusMap* edge = nullptr;
+    std::uint64_t edge_curve = 0;
     Interval edge_domain;
   };
   std::map<std::uint64_t, PcurveMaps> pcurves;
@@ -367,7 +470,8 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
       auto sc = record_of(file, r, type);
       if (!sc || sc->records.front().params.size() < 3) continue;
       for (const Param& p : sc->records.front().params[2].items)
-        if (p.kind == Param::Kind::ref) pcurves[p.ref].edge = &g, pcurves[p.ref].edge_domain = curve->u.domain();
+        if (p.kind == Param::Kind::ref) pcurves[p.ref].edge = &g, pcurves[p.ref].edge_curve = id,
+                                        pcurves[p.ref].edge_domain = curve->u.domain();
     }
   }
 
@@ -377,8 +481,9 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
       if (maps.surface) return fail_at(pcurve, chain.error());
       continue;  // an edge's pcurve that is not ours alone keeps its parameterization
     }
-    auto basis = maps.surface ? view_bspline(file, chain->basis) : Result<BsplineView>(BsplineView{});
-    if (!basis) return fail_at(pcurve, basis.error());
+    // The basis: a B-spline surface (always, when it is marked), or a surface we cannot evaluate.
+    auto basis = view_bspline(file, chain->basis);
+    if (!basis && maps.surface) return fail_at(pcurve, basis.error());
     bool changed = false;
     for (std::uint64_t item : chain->items) {
       const ItemKind kind = item_kind(file, item);
@@ -393,12 +498,38 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
         if (n && maps.edge && same_range(view->u.domain(), maps.edge_domain)) {
           n = reparameterize(*n, *maps.edge);
           item_changed = true;
+        } else if (n && maps.edge && basis) {
+          // Written on another range: when it is the edge curve's parameter moved affinely onto the
+          // pcurve's domain (end to end), the curve's map moved the same way carries it along.
+          if (auto g = transported_map(file, *basis, *n, maps.edge_curve, *maps.edge)) {
+            n = reparameterize(*n, *g);
+            item_changed = true;
+          }
         }
-      } else if (kind == ItemKind::line && maps.surface) {
-        auto line = record_of(file, item, "LINE");
-        if (line && !line->records.front().params.empty())
-          name = std::string(file.text(line->records.front().params[0].text));
-        n = line_nurbs(file, item, basis->u.domain(), basis->v.domain());
+      } else if (kind == ItemKind::line && basis) {
+        auto line = line_of(file, item);
+        if (!line) return fail_at(item, line.error());
+        name = line->name;
+        auto range = line_range(*line, item, basis->u.domain(), basis->v.domain());
+        if (!range) {
+          if (maps.surface) return fail_at(item, range.error());
+          continue;
+        }
+        // On the edge curve's own parameter, over its domain, the line follows the curve's map.
+        bool follows_edge = false;
+        if (maps.edge && range->lo <= maps.edge_domain.lo && maps.edge_domain.hi <= range->hi) {
+          auto curve = view_bspline(file, maps.edge_curve);
+          const auto on_line = [&l = *line](double t) { return std::array<double, 2>{l.p[0] + t * l.v[0], l.p[1] + t * l.v[1]}; };
+          follows_edge = curve && traces_on_same_parameter(file, *basis, on_line, *curve);
+        }
+        if (follows_edge) {
+          n = reparameterize(line_nurbs(*line, maps.edge_domain), *maps.edge);
+          item_changed = true;
+        } else if (maps.surface) {
+          n = line_nurbs(*line, *range);
+        } else {
+          continue;
+        }
       } else if (!maps.surface) {
         continue;  // an edge pcurve we cannot reparameterize exactly: its trace is unchanged anyway
       }
