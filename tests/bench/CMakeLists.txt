@@ -42,3 +42,10 @@ knotmark_tool(knotmark_reread_topology reread_topology.cpp OCCT)
 knotmark_tool(knotmark_face_area face_area.cpp OCCT LIBS knotmark::knotmark)
 # It also integrates check_mark's measurement copy (lib/src/brep/refine_pcurves.h).
 target_include_directories(knotmark_face_area PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+
+# LD_PRELOAD library: how many pcurves OCCT's reader drops and projects anew (pcurve_spy.cpp).
+add_library(knotmark_pcurve_spy SHARED pcurve_spy.cpp)
+set_target_properties(knotmark_pcurve_spy PROPERTIES OUTPUT_NAME knotmark-pcurve-spy)
+knotmark_link_occt(knotmark_pcurve_spy PRIVATE)
+target_link_libraries(knotmark_pcurve_spy PRIVATE ${CMAKE_DL_LIBS})
+knotmark_warnings(knotmark_pcurve_spy)
