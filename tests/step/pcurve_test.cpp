@@ -21,13 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-SecretKey seeded_key(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::array<std::uint8_t, SecretKey::size> bytes{};
-  for (auto& b : bytes) b = std::uint8_t(rng() & 0xFFu);
-  return SecretKey(std::span<const std::uint8_t, SecretKey::size>(bytes));
-}
-
 double diagonal(const fs::path& file) {
   auto read = step::read_step(file);
   if (!read) return 0;
@@ -49,7 +42,7 @@ TEST_F(Pcurves, MarkedLinePcurvesStillShareTheirEdgeCurvesParameter) {
   MarkOptions options;
   options.codec.accept_low_redundancy = true;
   const fs::path out = path("marked.step");
-  auto summary = embed_file(sample(), out, payload, seeded_key(seed), options);
+  auto summary = embed_file(sample(), out, payload, test::seeded_key(seed), options);
   ASSERT_TRUE(summary) << summary.error().message;
   ASSERT_EQ(summary->slots_unmarked, 0u);
   test::expect_exact(sample(), out);

@@ -59,13 +59,6 @@ void expect_same_read(const fs::path& path) {
   EXPECT_EQ(from_file->info.roots, from_memory->info.roots);
 }
 
-SecretKey seeded_key(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::array<std::uint8_t, SecretKey::size> bytes{};
-  for (auto& b : bytes) b = std::uint8_t(rng() & 0xFFu);
-  return SecretKey(std::span<const std::uint8_t, SecretKey::size>(bytes));
-}
-
 /// Sets KNOTMARK_THREADS while alive and restores what was there before.
 class ThreadCap {
  public:
@@ -93,7 +86,7 @@ class Reread : public test::SampleSuite<Reread> {
   static void expect_same_embed(const fs::path& in, const std::string& name, bool verify_reread) {
     const std::uint64_t seed = std::random_device{}();
     SCOPED_TRACE("key seed " + std::to_string(seed));
-    const SecretKey key = seeded_key(seed);
+    const SecretKey key = test::seeded_key(seed);
     const std::string message = "overlap";
     const std::vector<std::uint8_t> payload(message.begin(), message.end());
     MarkOptions options;
@@ -138,7 +131,7 @@ TEST_F(Reread, MarkedTextFromMemoryIsTheFilesRead) {
   // The text embed re-reads: rational surfaces and degree-2q pcurves, as OCCT's healing sees them.
   const std::string message = "reread";
   auto summary = embed_file(sample(), path("marked.step"), std::vector<std::uint8_t>(message.begin(), message.end()),
-                            seeded_key(7), {});
+                            test::seeded_key(7), {});
   ASSERT_TRUE(summary) << summary.error().message;
   expect_same_read(path("marked.step"));
 }

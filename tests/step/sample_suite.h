@@ -6,11 +6,25 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
+#include <span>
 #include <string>
 
+#include "knotmark/key.h"
+
 namespace knotmark::test {
+
+/// A key drawn from `seed` (tests print the seed, so that a failure can be re-run).
+inline SecretKey seeded_key(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::array<std::uint8_t, SecretKey::size> bytes{};
+  for (auto& b : bytes) b = std::uint8_t(rng() & 0xFFu);
+  return SecretKey(std::span<const std::uint8_t, SecretKey::size>(bytes));
+}
 
 /// Derive as `class X : public SampleSuite<X>` and give X `static constexpr const char* prefix`
 /// (the folder's name before the process id).

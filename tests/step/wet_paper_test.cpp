@@ -23,13 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-SecretKey seeded_key(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::array<std::uint8_t, SecretKey::size> bytes{};
-  for (auto& b : bytes) b = std::uint8_t(rng() & 0xFFu);
-  return SecretKey(std::span<const std::uint8_t, SecretKey::size>(bytes));
-}
-
 const std::string message = "wet paper";
 std::vector<std::uint8_t> payload() { return {message.begin(), message.end()}; }
 
@@ -58,7 +51,7 @@ class WetPaper : public test::SampleSuite<WetPaper> {
 TEST_F(WetPaper, AFaceThatFailsWhenMarkedKeepsItsPrimitivesUnmarked) {
   const std::uint64_t seed = std::random_device{}();
   SCOPED_TRACE("key seed " + std::to_string(seed));
-  const SecretKey key = seeded_key(seed);
+  const SecretKey key = test::seeded_key(seed);
   // The first changed face the check sees fails, in every attempt where it is still changed.
   int chosen = 0, asked = 0;
   brep::set_check_fault_for_testing([&](int face) {
@@ -95,7 +88,7 @@ TEST_F(WetPaper, TooManyFailingSlotsRefuseWithNothingWritten) {
   SCOPED_TRACE("key seed " + std::to_string(seed));
   brep::set_check_fault_for_testing([](int) { return true; });  // every changed face fails
   const fs::path out = path("every-face.step");
-  auto summary = embed_file(sample(), out, payload(), seeded_key(seed), {});
+  auto summary = embed_file(sample(), out, payload(), test::seeded_key(seed), {});
   ASSERT_FALSE(summary);
   EXPECT_EQ(summary.error().code, Errc::low_redundancy) << summary.error().message;
   EXPECT_NE(summary.error().message.find("left unmarked"), std::string::npos) << summary.error().message;
@@ -107,7 +100,7 @@ TEST_F(WetPaper, TooManyFailingSlotsRefuseWithNothingWritten) {
 TEST_F(WetPaper, WithoutFailuresNothingIsLeftUnmarked) {
   const std::uint64_t seed = std::random_device{}();
   SCOPED_TRACE("key seed " + std::to_string(seed));
-  const SecretKey key = seeded_key(seed);
+  const SecretKey key = test::seeded_key(seed);
   const fs::path out = path("plain.step");
   auto summary = embed_file(sample(), out, payload(), key, {});
   ASSERT_TRUE(summary) << summary.error().message;
@@ -136,7 +129,7 @@ TEST_P(WetPaperCorpus, EveryKeyMarksOrRefusesClearly) {
   for (int k = 0; k < keys; ++k) {
     const std::uint64_t seed = first_seed + std::uint64_t(k);
     SCOPED_TRACE("key seed " + std::to_string(seed));
-    const SecretKey key = seeded_key(seed);
+    const SecretKey key = test::seeded_key(seed);
     const fs::path out = dir / ("marked-" + std::to_string(k) + ".step");
     MarkOptions options;
     options.verify_reread = true;
