@@ -105,8 +105,9 @@ int main(int argc, char** argv) {
         return 2;
       }
       builder.Add(ducts, duct);
-      model = copies == 1 ? duct : ducts;
+      if (c == 0) model = duct;
     }
+    if (copies > 1) model = ducts;
     if (!STEPControl_Controller::Init()) return 2;
     Interface_Static::SetCVal("write.step.product.name", "knotmark sample duct");
     STEPControl_Writer writer;
