@@ -204,53 +204,63 @@ Result<Nurbs> homogeneous_row(const Part21File& file, const BsplineView& view, s
 
 std::array<double, 3> dehomogenize(const std::vector<double>& h) { return {h[0] / h[3], h[1] / h[3], h[2] / h[3]}; }
 
-// Whether S(p(t)) = C(t) at the ends and the middle of C's domain, within same_parameter_rel of
-// the surface net's size, `p` being a pcurve written on C's parameter: the pcurve then shares the
-// edge curve's parameterization, and the curve's map must carry it along (otherwise OCCT's reader
-// finds the pair off by up to the map's displacement, drops our pcurve and projects its own).
-bool traces_on_same_parameter(const Part21File& file, const BsplineView& surface,
-                              const std::function<std::array<double, 2>(double)>& p, const BsplineView& curve) {
-  std::vector<Nurbs> columns;  // surface rows along v, homogeneous
+// An edge curve and a B-spline surface it lies on, parsed once for comparing them point by point.
+struct EdgeOnSurface {
+  std::vector<Nurbs> rows;  ///< the surface's pole rows along v, homogeneous
+  KnotVector surface_u;
+  Nurbs curve;              ///< the edge curve, homogeneous
+  double tolerance = 0;     ///< same_parameter_rel of the surface net's box diagonal
+
+  // Whether S(p(t)) = C(t) at the ends and the middle of C's domain, `p` being a pcurve written
+  // on C's parameter: the pcurve then shares the edge curve's parameterization, and the curve's
+  // map must carry it along (otherwise OCCT's reader finds the pair off by up to the map's
+  // displacement, drops our pcurve and projects its own).
+  bool traces(const std::function<std::array<double, 2>(double)>& p) const {
+    const Interval domain = curve.knots.domain();
+    for (double t : {domain.lo, 0.5 * (domain.lo + domain.hi), domain.hi}) {
+      const std::array<double, 2> uv = p(t);
+      Nurbs across{surface_u, 4, {}, std::vector<double>(rows.size(), 1.0)};
+      for (const Nurbs& row : rows) {
+        const std::vector<double> h = evaluate(row, uv[1]);
+        if (h.size() != 4) return false;
+        across.poles.insert(across.poles.end(), h.begin(), h.end());
+      }
+      const std::vector<double> hs = evaluate(across, uv[0]), hc = evaluate(curve, t);
+      if (hs.size() != 4 || hc.size() != 4 || !(hs[3] > 0) || !(hc[3] > 0)) return false;
+      const auto s = dehomogenize(hs), e = dehomogenize(hc);
+      if (!(std::hypot(s[0] - e[0], s[1] - e[1], s[2] - e[2]) <= tolerance)) return false;
+    }
+    return true;
+  }
+};
+
+std::optional<EdgeOnSurface> edge_on_surface(const Part21File& file, const BsplineView& surface, std::uint64_t curve_id) {
+  auto view = view_bspline(file, curve_id);
+  if (!view || surface.u_count() == 0) return std::nullopt;
+  auto curve = homogeneous_row(file, *view, 0, view->u);
+  if (!curve) return std::nullopt;
+  EdgeOnSurface pair{{}, surface.u, std::move(*curve), 0};
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (std::size_t i = 0; i < surface.u_count(); ++i) {
     auto row = homogeneous_row(file, surface, i, surface.v);
-    if (!row) return false;
+    if (!row) return std::nullopt;
     for (std::size_t j = 0; j < row->weights.size(); ++j)
       for (int k = 0; k < 3; ++k) {
         const double x = row->poles[4 * j + k] / row->poles[4 * j + 3];
         lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
       }
-    columns.push_back(std::move(*row));
+    pair.rows.push_back(std::move(*row));
   }
-  auto c = homogeneous_row(file, curve, 0, curve.u);
-  if (!c || columns.empty()) return false;
-  const double tol = same_parameter_rel * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
-  const Interval domain = curve.u.domain();
-  for (double t : {domain.lo, 0.5 * (domain.lo + domain.hi), domain.hi}) {
-    const std::array<double, 2> uv = p(t);
-    Nurbs across{surface.u, 4, {}, std::vector<double>(columns.size(), 1.0)};
-    for (const Nurbs& column : columns) {
-      const std::vector<double> h = evaluate(column, uv[1]);
-      if (h.size() != 4) return false;
-      across.poles.insert(across.poles.end(), h.begin(), h.end());
-    }
-    const std::vector<double> hs = evaluate(across, uv[0]), hc = evaluate(*c, t);
-    if (hs.size() != 4 || hc.size() != 4 || !(hs[3] > 0) || !(hc[3] > 0)) return false;
-    const auto s = dehomogenize(hs), e = dehomogenize(hc);
-    if (!(std::hypot(s[0] - e[0], s[1] - e[1], s[2] - e[2]) <= tol)) return false;
-  }
-  return true;
+  pair.tolerance = same_parameter_rel * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  return pair;
 }
 
 // The edge curve's map g moved onto a B-spline pcurve's own domain, when the pcurve is written on
 // the curve's parameter moved affinely end to end, A(t) = α·t + β (domains [t0, t1] → [p0, p1], in
 // either sense): then g_p = A∘g∘A⁻¹, again rational-linear. Otherwise none (the pcurve keeps its
 // parameter, and the pair its mismatch: what OCCT's reader makes of it is unchanged).
-std::optional<MobiusMap> transported_map(const Part21File& file, const BsplineView& surface, const Nurbs& pcurve,
-                                         std::uint64_t curve_id, const MobiusMap& g) {
-  auto curve = view_bspline(file, curve_id);
-  if (!curve) return std::nullopt;
-  const Interval t = curve->u.domain(), p = pcurve.knots.domain();
+std::optional<MobiusMap> transported_map(const EdgeOnSurface& pair, const Nurbs& pcurve, const MobiusMap& g) {
+  const Interval t = pair.curve.knots.domain(), p = pcurve.knots.domain();
   for (const bool reversed : {false, true}) {
     const double alpha = (reversed ? p.lo - p.hi : p.hi - p.lo) / t.length();
     const double beta = (reversed ? p.hi : p.lo) - alpha * t.lo;
@@ -258,7 +268,7 @@ std::optional<MobiusMap> transported_map(const Part21File& file, const BsplineVi
       const std::vector<double> uv = evaluate(pcurve, alpha * u + beta);
       return uv.size() == 2 ? std::array<double, 2>{uv[0], uv[1]} : std::array<double, 2>{HUGE_VAL, HUGE_VAL};
     };
-    if (!traces_on_same_parameter(file, surface, on_pcurve, *curve)) continue;
+    if (!pair.traces(on_pcurve)) continue;
     const auto A = [&](double u) { return alpha * u + beta; };
     return MobiusMap::centred(A(g.centre()), A(g.centre_image()), g.slope(), g.kappa() / alpha);
   }
@@ -484,6 +494,13 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
     // The basis: a B-spline surface (always, when it is marked), or a surface we cannot evaluate.
     auto basis = view_bspline(file, chain->basis);
     if (!basis && maps.surface) return fail_at(pcurve, basis.error());
+    // The edge curve on that surface, parsed when a pcurve item first needs it.
+    std::optional<EdgeOnSurface> edge_on_basis;
+    bool edge_on_basis_read = false;
+    const auto pair = [&]() -> const EdgeOnSurface* {
+      if (!edge_on_basis_read) edge_on_basis = edge_on_surface(file, *basis, maps.edge_curve), edge_on_basis_read = true;
+      return edge_on_basis ? &*edge_on_basis : nullptr;
+    };
     bool changed = false;
     for (std::uint64_t item : chain->items) {
       const ItemKind kind = item_kind(file, item);
@@ -501,7 +518,7 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
         } else if (n && maps.edge && basis) {
           // Written on another range: when it is the edge curve's parameter moved affinely onto the
           // pcurve's domain (end to end), the curve's map moved the same way carries it along.
-          if (auto g = transported_map(file, *basis, *n, maps.edge_curve, *maps.edge)) {
+          if (auto g = pair() ? transported_map(*pair(), *n, *maps.edge) : std::nullopt) {
             n = reparameterize(*n, *g);
             item_changed = true;
           }
@@ -516,13 +533,9 @@ Result<TextMark> mark_text(const Part21File& file, const References& refs,
           continue;
         }
         // On the edge curve's own parameter, over its domain, the line follows the curve's map.
-        bool follows_edge = false;
-        if (maps.edge && range->lo <= maps.edge_domain.lo && maps.edge_domain.hi <= range->hi) {
-          auto curve = view_bspline(file, maps.edge_curve);
-          const auto on_line = [&l = *line](double t) { return std::array<double, 2>{l.p[0] + t * l.v[0], l.p[1] + t * l.v[1]}; };
-          follows_edge = curve && traces_on_same_parameter(file, *basis, on_line, *curve);
-        }
-        if (follows_edge) {
+        const auto on_line = [&l = *line](double t) { return std::array<double, 2>{l.p[0] + t * l.v[0], l.p[1] + t * l.v[1]}; };
+        if (maps.edge && range->lo <= maps.edge_domain.lo && maps.edge_domain.hi <= range->hi && pair() &&
+            pair()->traces(on_line)) {
           n = reparameterize(line_nurbs(*line, maps.edge_domain), *maps.edge);
           item_changed = true;
         } else if (maps.surface) {
