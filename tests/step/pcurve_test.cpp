@@ -8,9 +8,6 @@
 #include <iostream>
 #include <random>
 
-#include <BRepBndLib.hxx>
-#include <Bnd_Box.hxx>
-
 #include "exactness.h"
 #include "knotmark/knotmark.h"
 #include "same_parameter.h"
@@ -20,14 +17,6 @@ namespace knotmark {
 namespace {
 
 namespace fs = std::filesystem;
-
-double diagonal(const fs::path& file) {
-  auto read = step::read_step(file);
-  if (!read) return 0;
-  Bnd_Box box;
-  BRepBndLib::Add(read->shape, box);
-  return std::sqrt(box.SquareExtent());
-}
 
 class Pcurves : public test::SampleSuite<Pcurves> {
  public:
@@ -47,7 +36,9 @@ TEST_F(Pcurves, MarkedLinePcurvesStillShareTheirEdgeCurvesParameter) {
   ASSERT_EQ(summary->slots_unmarked, 0u);
   test::expect_exact(sample(), out);
 
-  const double size = diagonal(sample());
+  auto cover = step::read_step(sample());
+  ASSERT_TRUE(cover);
+  const double size = test::box_diagonal(cover->shape);
   ASSERT_GT(size, 0);
   const auto before = test::pcurve_deviations(sample(), size), after = test::pcurve_deviations(out, size);
   // 12 sides, each a B-spline surface with 4 edges: 48 pcurves, every one a LINE sharing its

@@ -14,9 +14,7 @@
 #include <filesystem>
 #include <map>
 
-#include <BRepBndLib.hxx>
 #include <BRepGProp.hxx>
-#include <Bnd_Box.hxx>
 #include <BRep_Tool.hxx>
 #include <GProp_GProps.hxx>
 #include <TopExp.hxx>
@@ -189,9 +187,7 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
 
     // (c) every pcurve that shares its edge curve's parameter in the original (as written; OCCT's
     // reader keeps only those) still does in the marked file.
-    Bnd_Box box;
-    BRepBndLib::Add(cover->shape, box);
-    const double size = std::sqrt(box.SquareExtent());
+    const double size = test::box_diagonal(cover->shape);
     const auto before = test::pcurve_deviations(in, size), after = test::pcurve_deviations(out, size);
     std::size_t shared = 0, lost = 0;
     for (const auto& [id, d] : before) {

@@ -6,9 +6,12 @@
 // projects a new one otherwise), so a mark must keep it wherever the original had it.
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 
+#include <BRepBndLib.hxx>
+#include <Bnd_Box.hxx>
 #include <Geom2d_Curve.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <Geom_BoundedCurve.hxx>
@@ -26,8 +29,16 @@
 #include <StepRepr_HArray1OfRepresentationItem.hxx>
 #include <StepToGeom.hxx>
 #include <Standard_Failure.hxx>
+#include <TopoDS_Shape.hxx>
 
 namespace knotmark::test {
+
+/// The diagonal of a shape's bounding box: the size pcurve_deviations' figures are relative to.
+inline double box_diagonal(const TopoDS_Shape& shape) {
+  Bnd_Box box;
+  BRepBndLib::Add(shape, box);
+  return std::sqrt(box.SquareExtent());
+}
 
 /// Per PCURVE entity id (on a B-spline surface, of a SURFACE_CURVE with a bounded 3D curve): the
 /// largest |S(p(t)) − C(t)| over 17 points of the range both define, relative to `size`.
