@@ -15,6 +15,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -144,17 +145,15 @@ Outcome run_job(const Job& job, const BatchOptions& o, const MarkOptions& option
     std::error_code ec;
     fs::create_directories(dir, ec);
   }
-  auto summary = embed_file(job.input, job.output, payload, key, options);
-  if (!summary) return finish(exit_code(summary.error().code), summary.error().message);
+  std::optional<Registry> registry;
   if (!o.registry.empty()) {
-    auto registry = Registry::open(o.registry);
-    if (!registry) return finish(exit_code(registry.error().code), registry.error().message);
-    const Cover& c = summary->cover;
-    auto cover_id = registry->add_cover(c.fingerprint, c.source_name, c.source_hash, c.record);
-    if (!cover_id) return finish(exit_code(cover_id.error().code), cover_id.error().message);
-    auto mark = registry->add_mark({0, *cover_id, key_id(key), job.recipient, payload, job.output, summary->output_hash, {}});
-    if (!mark) return finish(exit_code(mark.error().code), mark.error().message);
+    auto opened = Registry::open(o.registry);
+    if (!opened) return finish(exit_code(opened.error().code), opened.error().message);
+    registry.emplace(std::move(*opened));
   }
+  auto summary = registry ? embed_file(job.input, job.output, payload, key, *registry, job.recipient, options)
+                          : embed_file(job.input, job.output, payload, key, options);
+  if (!summary) return finish(exit_code(summary.error().code), summary.error().message);
   std::ostringstream text;
   text << summary->slots << " slots, max deviation " << summary->check.max_deviation_rel;
   if (summary->slots_unmarked > 0) text << ", " << summary->slots_unmarked << " left unmarked (faces failing when marked)";
@@ -196,6 +195,8 @@ int run_batch(const BatchOptions& o) {
   const bool json = o.mark.json || !::isatty(STDERR_FILENO);
   auto options = mark_options(o.mark);
   if (!options) return report_error(options.error(), o.mark.json);
+  options->protected_files.push_back({o.mark.key_file, "key file"});
+  if (fs::is_regular_file(o.source)) options->protected_files.push_back({o.source, "manifest"});
   auto key = load_key(o.mark);
   if (!key) return report_error(key.error(), o.mark.json);
   auto shard = parse_shard(o.shard);

@@ -15,6 +15,7 @@ int exit_code(Errc code) noexcept {
     case Errc::low_redundancy: return exit_no_capacity;
     case Errc::no_valid_mark: return exit_no_mark;
     case Errc::verification_failed: return exit_verification_failed;
+    case Errc::write_failed: return exit_write_failed;
     default: return exit_internal;
   }
 }

@@ -20,12 +20,14 @@ enum Exit : int {
   exit_no_mark = 4,
   exit_verification_failed = 5,
   exit_internal = 6,
+  exit_write_failed = 7,
 };
 
 inline constexpr const char* exit_codes_help =
     "Exit codes: 0 ok, 1 usage error, 2 unreadable or invalid input, 3 not enough capacity for the\n"
     "message, 4 no valid mark found, 5 verification failed (geometry differs from the original),\n"
-    "6 internal error.";
+    "6 internal error, 7 the output or the registry could not be written (nothing was published\n"
+    "without its registry record).";
 
 int exit_code(Errc code) noexcept;
 

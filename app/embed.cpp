@@ -52,6 +52,7 @@ void add_embed(CLI::App& app, Runner& run) {
       options->replace_in_place = o->in_place;
       auto key = load_key(o->mark);
       if (!key) return report_error(key.error(), json);
+      options->protected_files.push_back({o->mark.key_file, "key file"});
       std::optional<Registry> registry;
       if (!o->registry.empty()) {
         auto opened = Registry::open(o->registry);
@@ -59,21 +60,10 @@ void add_embed(CLI::App& app, Runner& run) {
         registry.emplace(std::move(*opened));
       }
 
-      auto summary = embed_file(o->in, o->out, *payload, *key, *options);
+      auto summary = registry ? embed_file(o->in, o->out, *payload, *key, *registry, o->recipient, *options)
+                              : embed_file(o->in, o->out, *payload, *key, *options);
       if (!summary) return report_error(summary.error(), json);
-
-      std::int64_t mark_id = 0;
-      if (registry) {
-        const Cover& cover = summary->cover;
-        auto cover_id = registry->add_cover(cover.fingerprint, cover.source_name, cover.source_hash, cover.record);
-        auto mark = cover_id ? registry->add_mark({0, *cover_id, key_id(*key), o->recipient, *payload,
-                                                   o->out, summary->output_hash, {}})
-                             : Result<std::int64_t>(Unexpected(cover_id.error()));
-        // The file is written; a registry failure must still be loud, since extraction by
-        // registry would not find this copy.
-        if (!mark) return report_error(mark.error(), json);
-        mark_id = *mark;
-      }
+      const std::int64_t mark_id = summary->mark_id;
 
       const double redundancy = summary->slots ? double(summary->robustness.erasures_survived) / double(summary->slots) : 0;
       if (json) {

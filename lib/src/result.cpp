@@ -13,6 +13,7 @@ const char* to_string(Errc code) noexcept {
     case Errc::too_few_knots: return "too few knots";
     case Errc::not_mobius_image: return "not a Mobius image";
     case Errc::io_error: return "I/O error";
+    case Errc::write_failed: return "write failed";
     case Errc::parse_error: return "parse error";
     case Errc::no_shape: return "no shape";
     case Errc::no_capacity: return "no capacity";

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <random>
 
+#include <SQLiteCpp/SQLiteCpp.h>
+
 #include "knotmark/registry.h"
 
 namespace knotmark {
@@ -206,6 +208,105 @@ TEST_F(RegistryTest, ALookupOfAFileThatIsNoRegistryIsAnIoError) {
   auto registry = Registry::open_existing(path);
   ASSERT_FALSE(registry);
   EXPECT_EQ(registry.error().code, Errc::io_error);
+}
+
+std::string bytes_of(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST_F(RegistryTest, PendingMarksAreEvidenceUntilConfirmedOrTakenBack) {
+  auto registry = Registry::open(dir_ / "r.db");
+  ASSERT_TRUE(registry);
+  auto cover = registry->add_cover(fingerprint_of(1), "a.step", "aa", sample_record(0, 2));
+  ASSERT_TRUE(cover);
+  MarkEntry entry{0, *cover, "key1", "alice", {1}, "a-alice.step", "h-alice", {}, true};
+  auto pending = registry->add_mark(entry);
+  entry.recipient = "bob";
+  entry.output_hash = "h-bob";
+  auto unpublished = registry->add_mark(entry);
+  ASSERT_TRUE(pending && unpublished);
+  // A pending mark is listed (its copy may exist) and flagged as such
+  auto marks = registry->marks(*cover, "key1");
+  ASSERT_TRUE(marks);
+  ASSERT_EQ(marks->size(), 2u);
+  EXPECT_TRUE(marks->front().pending && marks->back().pending);
+  EXPECT_TRUE(*registry->has_output("h-alice"));
+  // Confirmed once; taken back only while pending
+  ASSERT_TRUE(registry->confirm_mark(*pending));
+  EXPECT_FALSE(registry->confirm_mark(*pending));
+  EXPECT_FALSE(registry->remove_pending_mark(*pending));
+  ASSERT_TRUE(registry->remove_pending_mark(*unpublished));
+  marks = registry->marks(*cover, "key1");
+  ASSERT_EQ(marks->size(), 1u);
+  EXPECT_EQ(marks->front().recipient, "alice");
+  EXPECT_FALSE(marks->front().pending);
+}
+
+TEST_F(RegistryTest, ANewerSchemaOrAnotherDatabaseIsRefusedAndLeftUntouched) {
+  const fs::path future = dir_ / "future.db", other = dir_ / "other.db";
+  {
+    SQLite::Database db(future.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    db.exec("CREATE TABLE covers (id INTEGER PRIMARY KEY); PRAGMA user_version = 999");
+    SQLite::Database db2(other.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    db2.exec("CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL); INSERT INTO invoices VALUES (1, 9.5)");
+  }
+  for (const fs::path& path : {future, other}) {
+    const std::string before = bytes_of(path);
+    for (bool existing : {false, true}) {
+      auto registry = existing ? Registry::open_existing(path) : Registry::open(path);
+      ASSERT_FALSE(registry) << path;
+      EXPECT_EQ(registry.error().code, Errc::io_error);
+    }
+    EXPECT_EQ(bytes_of(path), before) << path;
+    EXPECT_FALSE(fs::exists(path.string() + "-wal"));
+  }
+  auto refused = Registry::open(future);
+  EXPECT_NE(refused.error().message.find("999"), std::string::npos) << refused.error().message;
+}
+
+TEST_F(RegistryTest, ARegistryFromBeforeMarkStatesIsMigratedWithItsMarks) {
+  // Given a registry whose marks table has no state column (schema version 0)
+  const fs::path path = dir_ / "old.db";
+  {
+    auto registry = Registry::open(path);
+    ASSERT_TRUE(registry);
+    auto cover = registry->add_cover(fingerprint_of(1), "a.step", "aa", sample_record(0, 2));
+    ASSERT_TRUE(cover && registry->add_mark({0, *cover, "key1", "alice", {1}, "o.step", "h", {}}));
+  }
+  {
+    SQLite::Database db(path.string(), SQLite::OPEN_READWRITE);
+    db.exec("ALTER TABLE marks DROP COLUMN state; PRAGMA user_version = 0");
+  }
+  // When it is opened, Then its marks read as issued and new ones can be pending
+  auto registry = Registry::open(path);
+  ASSERT_TRUE(registry) << registry.error().message;
+  auto marks = registry->marks(1, "key1");
+  ASSERT_TRUE(marks && marks->size() == 1u);
+  EXPECT_FALSE(marks->front().pending);
+  EXPECT_TRUE(registry->add_mark({0, 1, "key1", "bob", {2}, "p.step", "h2", {}, true}));
+}
+
+TEST_F(RegistryTest, NoMarkIsRecordedAgainstADamagedOrDifferentCoverRecord) {
+  auto registry = Registry::open(dir_ / "r.db");
+  ASSERT_TRUE(registry);
+  const CoverRecord record = sample_record(0, 3);
+  ASSERT_TRUE(registry->add_cover(fingerprint_of(1), "a.step", "aa", record));
+  // A cover recorded with another slot table (other bits or offset range) is refused
+  CoverRecord other = record;
+  other.slots.pop_back();
+  auto differs = registry->add_cover(fingerprint_of(1), "a.step", "aa", other);
+  ASSERT_FALSE(differs);
+  EXPECT_EQ(differs.error().code, Errc::invalid_argument);
+  // A stored record damaged on disk is refused, the damage named
+  {
+    SQLite::Database db((dir_ / "r.db").string(), SQLite::OPEN_READWRITE);
+    db.exec("UPDATE covers SET record = x'deadbeef'");
+  }
+  auto damaged = registry->add_cover(fingerprint_of(1), "a.step", "aa", record);
+  ASSERT_FALSE(damaged);
+  EXPECT_EQ(damaged.error().code, Errc::parse_error);
+  EXPECT_NE(damaged.error().message.find("damaged"), std::string::npos);
 }
 
 }  // namespace

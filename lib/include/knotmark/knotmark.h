@@ -21,12 +21,23 @@
 
 namespace knotmark {
 
+class Registry;  // knotmark/registry.h
+
+/// A file that an output must never replace, and what it is ("key file", "registry", ...).
+struct ProtectedFile {
+  std::filesystem::path path;
+  std::string what;
+};
+
 struct MarkOptions {
   OffsetCode code;     ///< bits per slot and offset range
   CodecParams codec;   ///< MAC size, minimum redundancy (codec.symbol_bits follows code.bits)
   enum class Mode { splice, reexport } mode = Mode::splice;
   bool verify_reread = false;     ///< also re-read the written file with OCCT and extract from it
   bool replace_in_place = false;  ///< allow output == input (still an atomic rename)
+  /// Files the output must never replace (the program passes its key file); an existing output
+  /// that is not a STEP file is refused as well, so these are a second guard.
+  std::vector<ProtectedFile> protected_files;
 };
 
 /// Hex BLAKE2b-256 of a file's bytes. Errors: io_error.
@@ -82,14 +93,27 @@ struct EmbedSummary {
   std::size_t bytes_in = 0, bytes_out = 0;
   std::string output_hash;          ///< hex BLAKE2b-256 of the written file
   bool reread_verified = false;     ///< set when options.verify_reread
+  std::int64_t cover_id = 0, mark_id = 0;  ///< the registry's rows, when recorded in one
 };
 
-/// Marks `in` into `out` (written atomically; `in` is never modified). Errors: io_error,
-/// parse_error, no_shape, no_capacity, message_too_long, low_redundancy, internal (a check of our
-/// own work failed; nothing is written).
+/// Marks `in` into `out` (written atomically; `in` is never modified). `out` is checked before
+/// any work: it must not be the input (unless replace_in_place), a protected file, a directory,
+/// FIFO or device, nor an existing file that is not STEP. Errors: invalid_argument (such an
+/// output), io_error, parse_error, no_shape, no_capacity, message_too_long, low_redundancy,
+/// write_failed, internal (a check of our own work failed); on every error nothing is written.
 Result<EmbedSummary> embed_file(const std::filesystem::path& in, const std::filesystem::path& out,
                                 std::span<const std::uint8_t> payload, const SecretKey& key,
                                 const MarkOptions& options = {});
+
+/// embed_file, and the cover and the mark recorded in `registry` for `recipient`: the mark is
+/// recorded as pending, the copy published, then the mark confirmed, so that no copy exists
+/// without its record (a kill leaves at worst a pending mark, with or without its copy). The
+/// registry's files are protected outputs. Errors: as embed_file, and the registry's add_cover
+/// and add_mark errors (nothing written); write_failed after publishing when the confirmation
+/// failed (the copy stays, recorded as pending).
+Result<EmbedSummary> embed_file(const std::filesystem::path& in, const std::filesystem::path& out,
+                                std::span<const std::uint8_t> payload, const SecretKey& key, Registry& registry,
+                                const std::string& recipient, const MarkOptions& options = {});
 
 /// What a suspect is read for: `verify` also keeps each face's STEP entity id (compare_geometry
 /// names faces by it); `extract` keeps the shape only (read_slots and extract need no more).

@@ -1,6 +1,8 @@
 #pragma once
 // The registry: one SQLite file that remembers each cover (its record, so extraction works without
 // the original file) and each mark issued from it (key id, recipient, payload, output hash).
+// A mark is recorded as pending before its copy is published and confirmed after, so that no
+// copy ever exists without its record (embed_file with a registry: knotmark/knotmark.h).
 // Safe for several processes writing at once (WAL journal, busy timeout, one transaction a write).
 
 #include <cstdint>
@@ -37,6 +39,9 @@ struct MarkEntry {
   std::string output_name;
   std::string output_hash;
   std::string created;  ///< UTC, ISO 8601; filled by the registry
+  /// Recorded before its copy was published and not yet confirmed: the copy may exist (a kill
+  /// between publishing and confirming), so a pending mark is evidence like any other.
+  bool pending = false;
 };
 
 /// A cover that shares primitives with a suspect, best first.
@@ -56,7 +61,8 @@ StructureKey structure_key(const PrimitiveRecord& primitive);
 
 class Registry {
  public:
-  /// Opens or creates the registry file. Errors: io_error.
+  /// Opens or creates the registry file; an older schema is migrated. Errors: io_error (not a
+  /// knotmark registry, a newer schema, unreadable); such a file is left untouched.
   static Result<Registry> open(const std::filesystem::path& path);
   /// Opens a registry that must already exist, for a lookup: a mistyped path is an io_error, not
   /// a new empty registry. Errors: io_error (no such file, not a registry).
@@ -65,10 +71,20 @@ class Registry {
   Registry& operator=(Registry&&) noexcept;
   ~Registry();
 
+  const std::filesystem::path& path() const noexcept;
+
   /// Stores a cover once; a cover already present (same fingerprint) returns its id.
+  /// Errors: parse_error (its stored record is damaged), invalid_argument (stored with another
+  /// slot table: other bits or offset range), write_failed.
   Result<std::int64_t> add_cover(const Fingerprint& fingerprint, const std::string& source_name,
                                  const std::string& source_hash, const CoverRecord& record);
+  /// Errors: write_failed.
   Result<std::int64_t> add_mark(const MarkEntry& mark);
+  /// A pending mark whose copy was published becomes issued. Errors: invalid_argument (no such
+  /// pending mark), write_failed.
+  Result<void> confirm_mark(std::int64_t id);
+  /// A pending mark whose copy was never published is taken back. Errors: as confirm_mark.
+  Result<void> remove_pending_mark(std::int64_t id);
 
   /// Covers ranked by how many of the suspect's primitive fingerprints they hold.
   Result<std::vector<CoverMatch>> find_covers(std::span<const Fingerprint> suspect, std::size_t limit = 3);

@@ -19,7 +19,8 @@ enum class Errc {
   degree_zero,           ///< a B-spline direction of degree 0
   too_few_knots,         ///< knots and multiplicities that cannot describe a B-spline
   not_mobius_image,      ///< a stego direction that no rational-linear map explains
-  io_error,              ///< a file that cannot be read or written
+  io_error,              ///< a file that cannot be read (or a folder that does not exist)
+  write_failed,          ///< the output or the registry could not be written (disk full, permissions)
   parse_error,           ///< input that is not valid STEP (or not a valid key file, ...)
   no_shape,              ///< a readable file without any shape
   no_capacity,           ///< a model without eligible slots, or too few for the message

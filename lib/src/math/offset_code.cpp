@@ -9,11 +9,18 @@
 namespace knotmark {
 namespace {
 
+/// Narrowest bin an offset can be read back from: knots written with 17 significant digits keep
+/// about 1e-15 of a domain even far from 0, so this leaves a margin of 1e6 for the fit of the map.
+constexpr double min_bin_width_rel = 1e-9;
+
 Result<void> check_config(const OffsetCode& code) {
   if (code.bits < 1 || code.bits > 16)
     return fail(Errc::invalid_argument, "offset code bits must be in 1..16, got " + std::to_string(code.bits));
   if (!std::isfinite(code.min_rel) || !std::isfinite(code.max_rel) || !(code.min_rel < code.max_rel))
     return fail(Errc::invalid_argument, "offset range must be finite with min < max");
+  if (!(code.bin_width() >= min_bin_width_rel))
+    return fail(Errc::invalid_argument, "offset range too narrow for " + std::to_string(code.bits) +
+                                            " bits: a bin would be below 1e-9 of the domain and unreadable");
   return {};
 }
 

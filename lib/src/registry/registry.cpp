@@ -33,6 +33,10 @@ namespace {
 // writes can meet another writer and fail with SQLITE_BUSY at once, without waiting.
 constexpr int busy_timeout_ms = 30000;
 
+// The schema's version, in SQLite's user_version: 0 is a registry from before marks had a state
+// (migrated on open), a newer version than this one is refused rather than half understood.
+constexpr int schema_version = 2;
+
 constexpr const char* schema_sql = R"sql(
 CREATE TABLE IF NOT EXISTS covers (
   id          INTEGER PRIMARY KEY,
@@ -62,7 +66,8 @@ CREATE TABLE IF NOT EXISTS marks (
   payload     BLOB NOT NULL,
   output_name TEXT NOT NULL,
   output_hash TEXT NOT NULL,
-  created     TEXT NOT NULL
+  created     TEXT NOT NULL,
+  state       TEXT NOT NULL DEFAULT 'issued'
 );
 CREATE INDEX IF NOT EXISTS marks_by_cover ON marks(cover_id, key_id);
 CREATE INDEX IF NOT EXISTS marks_by_output ON marks(output_hash);
@@ -95,6 +100,54 @@ Unexpected db_error(const char* what, const std::exception& e) {
   return fail(Errc::io_error, std::string("registry: ") + what + ": " + e.what());
 }
 
+/// A failed write (disk full, read-only, locked too long): nothing of it was recorded.
+Unexpected write_error(const char* what, const std::exception& e) {
+  return fail(Errc::write_failed, std::string("registry: ") + what + ": " + e.what());
+}
+
+/// Refuses, before anything is written to it, a database that is not a knotmark registry or is
+/// of a newer schema. Errors: io_error.
+Result<void> check_schema(SQLite::Database& db, const std::filesystem::path& path) {
+  const int version = db.execAndGet("PRAGMA user_version").getInt();
+  if (version > schema_version)
+    return fail(Errc::io_error, path.string() + ": registry schema version " + std::to_string(version) +
+                                    " is newer than this knotmark reads (" + std::to_string(schema_version) + ")");
+  const int tables = db.execAndGet("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'").getInt();
+  if (tables > 0 && !db.tableExists("covers"))
+    return fail(Errc::io_error, path.string() + ": a database that is not a knotmark registry");
+  return {};
+}
+
+/// Brings a registry of an older schema to this one (inside the caller's transaction).
+void migrate(SQLite::Database& db) {
+  bool has_state = false;
+  SQLite::Statement columns(db, "PRAGMA table_info(marks)");
+  while (columns.executeStep()) has_state |= columns.getColumn(1).getString() == "state";
+  columns.reset();
+  if (!has_state) db.exec("ALTER TABLE marks ADD COLUMN state TEXT NOT NULL DEFAULT 'issued'");
+  db.exec("PRAGMA user_version = " + std::to_string(schema_version));
+}
+
+/// Whether a stored record has the slot table of `record`: the same primitives with the same
+/// knots and weights, and the same slots. A record that differs (damaged, or made with another
+/// offset code) would make every new mark of the cover unreadable by registry.
+bool same_slot_table(const CoverRecord& stored, const CoverRecord& record) {
+  auto same_knots = [](const KnotVector& a, const KnotVector& b) {
+    return a.degree == b.degree && a.knots == b.knots && a.mults == b.mults;
+  };
+  if (stored.primitives.size() != record.primitives.size() || stored.slots.size() != record.slots.size()) return false;
+  for (std::size_t i = 0; i < record.primitives.size(); ++i) {
+    const PrimitiveRecord &a = stored.primitives[i], &b = record.primitives[i];
+    if (a.fingerprint != b.fingerprint || a.kind != b.kind || !same_knots(a.u, b.u) || !same_knots(a.v, b.v) ||
+        a.weights.rows != b.weights.rows || a.weights.cols != b.weights.cols || a.weights.w != b.weights.w)
+      return false;
+  }
+  for (std::size_t i = 0; i < record.slots.size(); ++i)
+    if (stored.slots[i].kind != record.slots[i].kind || stored.slots[i].primitive != record.slots[i].primitive)
+      return false;
+  return true;
+}
+
 void add_structures(SQLite::Database& db, std::int64_t cover_id, const CoverRecord& record) {
   std::map<StructureKey, std::int64_t> counts;
   for (const PrimitiveRecord& p : record.primitives) ++counts[structure_key(p)];
@@ -111,7 +164,8 @@ void add_structures(SQLite::Database& db, std::int64_t cover_id, const CoverReco
 }  // namespace
 
 struct Registry::Impl {
-  Impl(const std::filesystem::path& path, int flags) : db(path.string(), flags, busy_timeout_ms) {}
+  Impl(const std::filesystem::path& path, int flags) : path(path), db(path.string(), flags, busy_timeout_ms) {}
+  std::filesystem::path path;
   SQLite::Database db;
 };
 
@@ -137,10 +191,12 @@ Result<Registry> Registry::open_existing(const std::filesystem::path& path) {
 Result<Registry> Registry::open_with(const std::filesystem::path& path, int sqlite_flags) {
   try {
     auto impl = std::make_unique<Impl>(path, sqlite_flags);
+    if (auto ok = check_schema(impl->db, path); !ok) return Unexpected(ok.error());
     impl->db.exec("PRAGMA journal_mode=WAL");
     impl->db.exec("PRAGMA foreign_keys=ON");
     SQLite::Transaction transaction(impl->db, SQLite::TransactionBehavior::IMMEDIATE);
     impl->db.exec(schema_sql);
+    migrate(impl->db);
     // A registry written before cover_structures existed: fill it from the stored records.
     SQLite::Statement missing(impl->db,
         "SELECT id, record FROM covers WHERE id NOT IN (SELECT cover_id FROM cover_structures)");
@@ -155,6 +211,8 @@ Result<Registry> Registry::open_with(const std::filesystem::path& path, int sqli
   }
 }
 
+const std::filesystem::path& Registry::path() const noexcept { return impl_->path; }
+
 Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const std::string& source_name,
                                          const std::string& source_hash, const CoverRecord& record) {
   try {
@@ -167,11 +225,18 @@ Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const s
       const std::int64_t id = find.getColumn(0).getInt64();
       auto stored = deserialize_record(blob(find.getColumn(1)));
       find.reset();
+      if (!stored)
+        return fail(Errc::parse_error, "registry: the stored record of cover " + std::to_string(id) +
+                                           " is damaged (" + stored.error().message + "); no mark can be recorded against it");
+      if (!same_slot_table(*stored, record))
+        return fail(Errc::invalid_argument, "registry: cover " + std::to_string(id) +
+                                                " is recorded with another slot table (damaged, or marked with other "
+                                                "--bits or --offset-range); a mark made now could not be read back by registry");
       auto has_instances = [](const CoverRecord& r) {
         return std::any_of(r.primitives.begin(), r.primitives.end(),
                            [](const PrimitiveRecord& p) { return !p.instances.empty(); });
       };
-      if (stored && ((record.faces && !stored->faces) || (has_instances(record) && !has_instances(*stored)))) {
+      if ((record.faces && !stored->faces) || (has_instances(record) && !has_instances(*stored))) {
         const std::vector<std::uint8_t> bytes = serialize(record);
         SQLite::Statement update(impl_->db, "UPDATE covers SET record = ? WHERE id = ?");
         update.bind(1, bytes.data(), int(bytes.size()));
@@ -205,7 +270,7 @@ Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const s
     transaction.commit();
     return id;
   } catch (const std::exception& e) {
-    return db_error("adding a cover", e);
+    return write_error("adding a cover", e);
   }
 }
 
@@ -213,8 +278,8 @@ Result<std::int64_t> Registry::add_mark(const MarkEntry& mark) {
   try {
     SQLite::Transaction transaction(impl_->db, SQLite::TransactionBehavior::IMMEDIATE);
     SQLite::Statement insert(impl_->db,
-        "INSERT INTO marks (cover_id, key_id, recipient, payload, output_name, output_hash, created) "
-        "VALUES (?, ?, ?, ?, ?, ?, ?)");
+        "INSERT INTO marks (cover_id, key_id, recipient, payload, output_name, output_hash, created, state) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
     insert.bind(1, mark.cover_id);
     insert.bind(2, mark.key_id);
     insert.bind(3, mark.recipient);
@@ -222,12 +287,35 @@ Result<std::int64_t> Registry::add_mark(const MarkEntry& mark) {
     insert.bind(5, mark.output_name);
     insert.bind(6, mark.output_hash);
     insert.bind(7, utc_now());
+    insert.bind(8, mark.pending ? "pending" : "issued");
     insert.exec();
     const std::int64_t id = impl_->db.getLastInsertRowid();
     transaction.commit();
     return id;
   } catch (const std::exception& e) {
-    return db_error("adding a mark", e);
+    return write_error("adding a mark", e);
+  }
+}
+
+Result<void> Registry::confirm_mark(std::int64_t id) {
+  try {
+    SQLite::Statement update(impl_->db, "UPDATE marks SET state = 'issued' WHERE id = ? AND state = 'pending'");
+    update.bind(1, id);
+    if (update.exec() != 1) return fail(Errc::invalid_argument, "registry: no pending mark " + std::to_string(id));
+    return {};
+  } catch (const std::exception& e) {
+    return write_error("confirming a mark", e);
+  }
+}
+
+Result<void> Registry::remove_pending_mark(std::int64_t id) {
+  try {
+    SQLite::Statement remove(impl_->db, "DELETE FROM marks WHERE id = ? AND state = 'pending'");
+    remove.bind(1, id);
+    if (remove.exec() != 1) return fail(Errc::invalid_argument, "registry: no pending mark " + std::to_string(id));
+    return {};
+  } catch (const std::exception& e) {
+    return write_error("removing a pending mark", e);
   }
 }
 
@@ -306,7 +394,7 @@ Result<CoverEntry> Registry::cover(std::int64_t id) {
 Result<std::vector<MarkEntry>> Registry::marks(std::int64_t cover_id, const std::string& key_id) {
   try {
     SQLite::Statement query(impl_->db,
-        "SELECT id, recipient, payload, output_name, output_hash, created FROM marks "
+        "SELECT id, recipient, payload, output_name, output_hash, created, state FROM marks "
         "WHERE cover_id = ? AND key_id = ? ORDER BY id DESC");
     query.bind(1, cover_id);
     query.bind(2, key_id);
@@ -321,6 +409,7 @@ Result<std::vector<MarkEntry>> Registry::marks(std::int64_t cover_id, const std:
       m.output_name = query.getColumn(3).getString();
       m.output_hash = query.getColumn(4).getString();
       m.created = query.getColumn(5).getString();
+      m.pending = query.getColumn(6).getString() == "pending";
       out.push_back(std::move(m));
     }
     return out;

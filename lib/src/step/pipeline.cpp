@@ -23,7 +23,6 @@
 #include <map>
 #include <optional>
 #include <set>
-#include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>  // malloc_trim
 #endif
@@ -650,12 +649,22 @@ namespace {
 Result<Suspect> suspect_of(step::ReadModel read);
 }  // namespace
 
-Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
-                                const SecretKey& key, const MarkOptions& given) {
-  const MarkOptions options = normalised(given);
-  std::error_code ec;
-  if (!options.replace_in_place && fs::equivalent(in, out, ec))
-    return fail(Errc::invalid_argument, out.string() + " is the input; pass --in-place to replace it");
+namespace {
+
+/// A marked copy made and checked, not yet published.
+struct Prepared {
+  EmbedSummary summary;
+  std::string bytes;
+};
+
+step::AtomicWriteOptions publishing(const fs::path& in, const MarkOptions& options) {
+  return {in, options.replace_in_place, options.protected_files};
+}
+
+/// Everything embed_file does before it writes: read, mark, check, splice, re-read.
+Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
+                              const SecretKey& key, const MarkOptions& options) {
+  if (auto code = options.code.offset(0); !code) return Unexpected(code.error());
   const bool reexport = options.mode == MarkOptions::Mode::reexport;
   auto loaded = load(in, options.code, reexport);
   if (!loaded) return Unexpected(loaded.error());
@@ -752,7 +761,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   if (reexport) {
     // The whole model written again through XDE; nothing textual to compare it with, so it is
     // always re-read before it is published.
-    auto bytes = step::write_document(l.read, out.parent_path() / (".knotmark-xde-" + std::to_string(::getpid()) + ".step"));
+    auto bytes = step::write_document(l.read, step::scratch_path(fs::absolute(out).parent_path(), "xde.step"));
     if (!bytes) return Unexpected(bytes.error());
     written.bytes = std::move(*bytes);
   } else if (probed) {
@@ -786,9 +795,59 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
                                       (extraction ? std::string() : ": " + extraction.error().message));
     summary.reread_verified = true;
   }
-  if (auto ok = step::write_file_atomically(out, written.bytes, {in, options.replace_in_place}); !ok)
+  return Prepared{std::move(summary), std::move(written.bytes)};
+}
+
+/// Refuses, before any work, an output the write would refuse at the end.
+Result<void> check_output(const fs::path& in, const fs::path& out, const step::AtomicWriteOptions& writing) {
+  std::error_code ec;
+  if (!writing.replace_input && fs::equivalent(in, out, ec))
+    return fail(Errc::invalid_argument, out.string() + " is the input; pass --in-place to replace it");
+  return step::check_output_target(out, writing);
+}
+
+}  // namespace
+
+Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
+                                const SecretKey& key, const MarkOptions& given) {
+  const MarkOptions options = normalised(given);
+  const step::AtomicWriteOptions writing = publishing(in, options);
+  if (auto ok = check_output(in, out, writing); !ok) return Unexpected(ok.error());
+  auto prepared = prepare_mark(in, out, payload, key, options);
+  if (!prepared) return Unexpected(prepared.error());
+  if (auto ok = step::write_file_atomically(out, prepared->bytes, writing); !ok) return Unexpected(ok.error());
+  return std::move(prepared->summary);
+}
+
+Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
+                                const SecretKey& key, Registry& registry, const std::string& recipient,
+                                const MarkOptions& given) {
+  const MarkOptions options = normalised(given);
+  step::AtomicWriteOptions writing = publishing(in, options);
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+    writing.protected_files.push_back({registry.path().string() + suffix, "registry"});
+  if (auto ok = check_output(in, out, writing); !ok) return Unexpected(ok.error());
+  auto prepared = prepare_mark(in, out, payload, key, options);
+  if (!prepared) return Unexpected(prepared.error());
+  EmbedSummary& summary = prepared->summary;
+
+  // Pending first, then the copy, then the confirmation: a copy never exists without its record.
+  const Cover& cover = summary.cover;
+  auto cover_id = registry.add_cover(cover.fingerprint, cover.source_name, cover.source_hash, cover.record);
+  if (!cover_id) return Unexpected(cover_id.error());
+  MarkEntry entry{0, *cover_id, key_id(key), recipient, {payload.begin(), payload.end()}, out.string(), summary.output_hash, {}, true};
+  auto mark_id = registry.add_mark(entry);
+  if (!mark_id) return Unexpected(mark_id.error());
+  if (auto ok = step::write_file_atomically(out, prepared->bytes, writing); !ok) {
+    (void)registry.remove_pending_mark(*mark_id);  // left pending if this fails too: a row without a copy
     return Unexpected(ok.error());
-  return summary;
+  }
+  if (auto ok = registry.confirm_mark(*mark_id); !ok)
+    return fail(Errc::write_failed, out.string() + " is published and its mark " + std::to_string(*mark_id) +
+                                        " recorded as pending, but confirming it failed: " + ok.error().message);
+  summary.cover_id = *cover_id;
+  summary.mark_id = *mark_id;
+  return std::move(summary);
 }
 
 struct Suspect::Impl {
