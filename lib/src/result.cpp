@@ -12,6 +12,8 @@ const char* to_string(Errc code) noexcept {
     case Errc::degree_zero: return "degree zero";
     case Errc::too_few_knots: return "too few knots";
     case Errc::not_mobius_image: return "not a Mobius image";
+    case Errc::ambiguous_frame: return "ambiguous frame";
+    case Errc::not_placement_move: return "not a placement move";
     case Errc::io_error: return "I/O error";
     case Errc::parse_error: return "parse error";
     case Errc::no_shape: return "no shape";

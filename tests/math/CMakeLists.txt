@@ -9,4 +9,8 @@ knotmark_test(math_tests PREFIX "math."
     fit_map_test.cpp
     roundtrip_test.cpp
     pcurve_image_test.cpp
+    frame_test.cpp
+    placement_move_test.cpp
+    pcurve_move_test.cpp
+    placement_code_test.cpp
   LIBS knotmark::core)

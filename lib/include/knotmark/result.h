@@ -19,6 +19,8 @@ enum class Errc {
   degree_zero,           ///< a B-spline direction of degree 0
   too_few_knots,         ///< knots and multiplicities that cannot describe a B-spline
   not_mobius_image,      ///< a stego direction that no rational-linear map explains
+  ambiguous_frame,       ///< a placement whose frame is degenerate or that a reader would rewrite
+  not_placement_move,    ///< a suspect placement that no move of the cover's explains
   io_error,              ///< a file that cannot be read or written
   parse_error,           ///< input that is not valid STEP (or not a valid key file, ...)
   no_shape,              ///< a readable file without any shape

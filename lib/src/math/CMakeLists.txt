@@ -6,4 +6,8 @@ target_sources(knotmark_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/reparameterize.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/least_squares.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fit_map.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/pcurve_image.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/pcurve_image.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/frame.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/placement_move.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/pcurve_move.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/placement_code.cpp)
