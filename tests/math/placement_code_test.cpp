@@ -51,10 +51,36 @@ TEST(PlacementCode, EverySymbolOfEveryFreedomComesBack) {
   }
 }
 
+/// Worst offset errors of suspects rounded to some number of digits: angle in turns, slide × size.
+struct RoundingErrors {
+  double angle = 0.0, slide = 0.0, residual = 0.0;
+  int refused = 0;  // suspects whose frames are no longer orthonormal within the tolerances
+  void add(const PlacementMove& truth, const Result<MoveFit>& read, CarrierKind kind, double size) {
+    if (!read) {
+      ++refused;
+      return;
+    }
+    const MoveFit& fit = *read;
+    residual = std::max(residual, fit.residual);
+    if (kind != CarrierKind::line)
+      angle = std::max(angle, std::abs(std::remainder(fit.move.angle - truth.angle, two_pi)) / two_pi);
+    slide = std::max({slide, std::abs(fit.move.along_axis - truth.along_axis) / size,
+                      std::abs(fit.move.in_plane[0] - truth.in_plane[0]) / size,
+                      std::abs(fit.move.in_plane[1] - truth.in_plane[1]) / size});
+  }
+  void print(int digits) const {
+    std::cout << "[ measured ] " << digits << " digits: worst angle error " << angle * two_pi << " rad, slide error "
+              << slide << " x size, residual " << residual << ", " << refused << " refused; margin (half bin / error) at L = 8, 12, 14, 16:";
+    for (const int bits : {8, 12, 14, 16})
+      std::cout << " angle " << angle_code(bits).bin_width() / 2 / angle << " slide "
+                << slide_code(bits).bin_width() / 2 / slide << (bits < 16 ? ";" : "\n");
+  }
+};
+
 TEST(PlacementCode, SymbolsSurviveRoundingEveryRealToSixDigits) {
   // Given random carriers of every kind in models of size 1e-3 .. 1e4 marked with L-bit symbols
   Rng rng(test_seed(4302));
-  double worst_angle = 0.0, worst_slide = 0.0, worst_residual = 0.0;  // offset errors: turns, × size
+  RoundingErrors six, five, four;
   int reads = 0;
   for (int trial = 0; trial < 16000; ++trial) {
     const int bits = trial % 2 == 0 ? 8 : max_six_digit_slide_bits;
@@ -63,34 +89,32 @@ TEST(PlacementCode, SymbolsSurviveRoundingEveryRealToSixDigits) {
     const Carrier cover = testing::random_carrier(rng, kind, size);
     const std::vector<std::uint32_t> symbols = random_symbols(rng, kind, bits);
     const PlacementMove move = *placement_move(cover, symbols, bits, size);
+    const Carrier stego = *apply(cover, move);
     // When every real of the stego placement and shape is rounded to 6 significant digits
-    const Carrier suspect = testing::rounded(*apply(cover, move), 6);
+    const Carrier suspect = testing::rounded(stego, 6);
     const auto fit = fit_move(cover, suspect, size);
     ASSERT_TRUE(fit) << fit.error().message;
-    worst_residual = std::max(worst_residual, fit->residual);
-    if (kind != CarrierKind::line)
-      worst_angle = std::max(worst_angle, std::abs(std::remainder(fit->move.angle - move.angle, two_pi)) / two_pi);
-    worst_slide = std::max({worst_slide, std::abs(fit->move.along_axis - move.along_axis) / size,
-                            std::abs(fit->move.in_plane[0] - move.in_plane[0]) / size,
-                            std::abs(fit->move.in_plane[1] - move.in_plane[1]) / size});
+    six.add(move, fit, kind, size);
     // Then every slot still reads its symbol, at L = 8 (the codec's default) and at L = 12
     const auto read = read_symbols(cover, suspect, bits, size);
     for (std::size_t i = 0; i < read.size(); ++i, ++reads) {
       ASSERT_TRUE(read[i]) << read[i].error().message << " kind " << int(kind) << " size " << size;
       ASSERT_EQ(*read[i], symbols[i]) << "kind " << int(kind) << " size " << size << " bits " << bits;
     }
+    // (5 and 4 digits are only measured)
+    five.add(move, fit_move(cover, testing::rounded(stego, 5), size), kind, size);
+    four.add(move, fit_move(cover, testing::rounded(stego, 4), size), kind, size);
   }
-  // and the margin, half a bin over the worst offset error, is stated for L = 8, 12, 16
-  std::cout << "[ measured ] " << reads << " reads; worst angle error " << worst_angle * two_pi
-            << " rad, worst slide error " << worst_slide << " x size, worst residual " << worst_residual << '\n';
-  for (const int bits : {8, 12, 14, 16})
-    std::cout << "[ measured ] margin at L = " << bits << ": angle " << angle_code(bits).bin_width() / 2 / worst_angle
-              << ", slide " << slide_code(bits).bin_width() / 2 / worst_slide << '\n';
-  EXPECT_LT(worst_residual, placement_fit_tolerance / 10);
-  EXPECT_GT(angle_code(8).bin_width() / 2 / worst_angle, 100.0);
-  EXPECT_GT(slide_code(8).bin_width() / 2 / worst_slide, 10.0);
-  EXPECT_GT(slide_code(max_six_digit_slide_bits).bin_width() / 2 / worst_slide, 4.0);
-  EXPECT_GT(angle_code(16).bin_width() / 2 / worst_angle, 10.0);
+  // and the margin, half a bin over the worst offset error, is stated
+  std::cout << "[ measured ] " << reads << " reads at 6 digits, all correct\n";
+  six.print(6);
+  five.print(5);
+  four.print(4);
+  EXPECT_LT(six.residual, placement_fit_tolerance / 10);
+  EXPECT_GT(angle_code(8).bin_width() / 2 / six.angle, 100.0);
+  EXPECT_GT(angle_code(16).bin_width() / 2 / six.angle, 10.0);
+  EXPECT_GT(slide_code(8).bin_width() / 2 / six.slide, 10.0);
+  EXPECT_GT(slide_code(max_six_digit_slide_bits).bin_width() / 2 / six.slide, 4.0);
 }
 
 TEST(PlacementCode, TheCoversOwnFrameReadsAsAnErasure) {

@@ -144,7 +144,7 @@ OffsetCode angle_code(int bits);
 OffsetCode slide_code(int bits);
 
 /// Largest L at which a slide symbol survives rounding of every real to 6 significant digits
-/// (measured margin 9 at L = 12, 2.4 at 14, 0.6 at 16). Angles survive at every L ≤ 16 (margin ≥ 50).
+/// (measured margin 8 at L = 12, 2 at 14, 0.5 at 16). Angles survive at every L ≤ 16 (margin ≥ 50).
 inline constexpr int max_six_digit_slide_bits = 12;
 
 /// The move that carries `symbols` (one per freedom, in freedoms() order) with L = bits.
@@ -155,7 +155,7 @@ Result<PlacementMove> placement_move(const Carrier& cover, std::span<const std::
                                      double size);
 
 /// A residual above this reads every slot of the carrier as an erasure: far above the misfit of a
-/// suspect whose reals were rounded to 6 significant digits (≤ 2e-5), far below a re-framing (a
+/// suspect whose reals were rounded to 6 significant digits (measured ≤ 7e-6), far below a re-framing (a
 /// reversed axis is 2, a tilted one its angle, a location off the axis its distance).
 inline constexpr double placement_fit_tolerance = 1e-3;
 
