@@ -120,22 +120,23 @@ TEST(TransformPcurve, LinesAndCirclesCommuteWithEvaluation) {
                        {-sense * std::sin(a), sense * std::cos(a)},
                        size * uniform(rng, 0.01, 0.5),
                        size * uniform(rng, 0.01, 0.5)};
-    const Line2 line2 = transform(line, map);
+    const auto line2 = transform(line, map);
     const auto conic2 = transform(conic, map);
-    ASSERT_TRUE(conic2);
+    ASSERT_TRUE(line2 && conic2);
     const double scale = size + std::hypot(map.t[0], map.t[1]);
     for (int k = 0; k <= 20; ++k) {
       const double t = uniform(rng, -2 * pi, 2 * pi);
-      worst = std::max(worst, gap(at(line2, t * size), map(at(line, t * size))) / scale);
+      worst = std::max(worst, gap(at(*line2, t * size), map(at(line, t * size))) / scale);
       worst = std::max(worst, gap(at(*conic2, t), map(at(conic, t))) / scale);
     }
   }
   std::cout << "[ measured ] lines and conics: worst " << worst << " x the coordinates' scale\n";
   EXPECT_LT(worst, 1e-14);
-  // a conic keeps its radii only under a rigid map
+  // a conic keeps its radii and a line its arc-length parameter only under a rigid map
   Affine2 stretch;
   stretch.m = {2.0, 0.0, 0.0, 1.0};
   EXPECT_EQ(transform(Conic2{}, stretch).error().code, Errc::invalid_argument);
+  EXPECT_EQ(transform(Line2{}, stretch).error().code, Errc::invalid_argument);
 }
 
 TEST(ShiftParameter, CommutesWithEvaluation) {
@@ -244,7 +245,7 @@ TEST(PcurveOnMovedCarriers, CircleEdgeOnAPlaneAndASeamLineOnACylinderFollowExact
     const double s = *curve_parameter_shift(seam, lm);
     // Then the line stays where it was and both seam pcurves move
     for (const Line2& pc : {first, second}) {
-      const Line2 pc2 = shift_parameter(transform(pc, map), s);
+      const Line2 pc2 = shift_parameter(*transform(pc, map), s);
       for (int k = 0; k < 10; ++k) {
         const double t = uniform(rng, -size, size);
         const Vec2 uv = at(pc2, t + s);

@@ -119,8 +119,9 @@ struct Conic2 {
 /// The image of a pcurve under a parameter map on its surface, on the same parameter t: poles
 /// mapped, weights and knots unchanged. Errors: invalid_argument (dim ≠ 2, invalid curve).
 Result<Nurbs> transform(const Nurbs& pcurve, const Affine2& map);
-Line2 transform(const Line2& line, const Affine2& map);
-/// Errors: invalid_argument unless map.is_rotation() (a conic keeps its radii only under a rigid map).
+/// Lines and conics: errors invalid_argument unless map.is_rotation() (a line's parameter is arc
+/// length and a conic's radii are kept only under a rigid map; every move's map is rigid).
+Result<Line2> transform(const Line2& line, const Affine2& map);
 Result<Conic2> transform(const Conic2& conic, const Affine2& map);
 
 /// The pcurve on its edge's new parameter t' = t + shift: c'(t') = c(t' − shift).

@@ -22,7 +22,10 @@ Result<Nurbs> transform(const Nurbs& pcurve, const Affine2& map) {
   return out;
 }
 
-Line2 transform(const Line2& line, const Affine2& map) { return {map(line.point), map.linear(line.direction)}; }
+Result<Line2> transform(const Line2& line, const Affine2& map) {
+  if (!map.is_rotation()) return fail(Errc::invalid_argument, "a line pcurve keeps its parameter only under a rigid map");
+  return Line2{map(line.point), map.linear(line.direction)};
+}
 
 Result<Conic2> transform(const Conic2& conic, const Affine2& map) {
   if (!map.is_rotation()) return fail(Errc::invalid_argument, "a conic pcurve keeps its radii only under a rigid map");
