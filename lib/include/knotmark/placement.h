@@ -66,7 +66,7 @@ struct PlacementMove {
 
 /// The same point set in the moved placement. Errors: ambiguous_frame (invalid carrier),
 /// invalid_argument (non-finite move, a freedom the kind does not have, a cone radius that
-/// would become ≤ 0).
+/// would become negative).
 Result<Carrier> apply(const Carrier& carrier, const PlacementMove& move);
 
 /// p' = m·p + t on 2-D points, m row-major.
