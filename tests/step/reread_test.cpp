@@ -1,4 +1,4 @@
-// Embed's re-read of its own output (pipeline.cpp mark_once): OCCT's read of STEP text from
+// Embed's re-read of its own output (mark_attempt.cpp mark_once): OCCT's read of STEP text from
 // memory gives the shape a read of the file gives, and the embed's output does not depend on
 // whether the re-read ran beside the check (KNOTMARK_THREADS=2) or after it (KNOTMARK_THREADS=1).
 #include <gtest/gtest.h>

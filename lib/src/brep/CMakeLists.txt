@@ -13,7 +13,9 @@ target_sources(knotmark_knotmark PRIVATE
   check.cpp
   refine_pcurves.cpp
   quadrature.cpp
-  heal_check.cpp)
+  heal_check.cpp
+  record_extras.cpp
+  carry_over.cpp)
 # Fingerprints hash control nets with BLAKE2b (crypto_generichash).
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)
 # Gauss–Legendre nodes for the check's paired quadrature (Boost.Math, header-only; build-only use).

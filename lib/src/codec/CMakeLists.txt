@@ -3,6 +3,7 @@ target_sources(knotmark_core PRIVATE
   bit_stream.cpp
   codec.cpp
   cover_keys.cpp
+  erasure_budget.cpp
   key.cpp
   key_file.cpp
   permutation.cpp

@@ -8,11 +8,18 @@ set(KNOTMARK_STEP_TEXT_SOURCES
   CACHE INTERNAL "OCCT-free sources of the STEP layer")
 target_sources(knotmark_knotmark PRIVATE ${KNOTMARK_STEP_TEXT_SOURCES})
 
-# The OCCT side: reading STEP into shapes, and the file-level pipeline that marks both.
+# The OCCT side: reading STEP into shapes, and the file-level pipeline that marks both, by stage
+# (docs/pipeline.md): load, which primitives are spliceable, inspect, one marking attempt, the
+# embed loop and its publication, the suspect and extraction, verify's geometry comparison.
 target_sources(knotmark_knotmark PRIVATE
   occt_reader.cpp
   mark_text.cpp
-  pipeline.cpp
+  load.cpp
+  spliceable.cpp
+  inspect.cpp
+  mark_attempt.cpp
+  embed_file.cpp
+  suspect.cpp
   verify.cpp)
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)
 

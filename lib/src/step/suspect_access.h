@@ -1,6 +1,6 @@
 #pragma once
-// Internal to the file-level API (pipeline.cpp, verify.cpp): what its parts see of a Suspect,
-// and the option rules that embedding, extraction and verification share.
+// Internal to the file-level API (step/suspect.cpp, step/verify.cpp): what its parts see of a
+// Suspect, and the option rules that embedding, extraction and verification share.
 
 #include <cstddef>
 
