@@ -27,7 +27,7 @@ TEST(ErasureBudget, LessErasuresTakesTheUnmarkedSlotsFromEveryFigure) {
 }
 
 TEST(ErasureBudget, VerdictsFollowTheGuaranteeAndMinRedundancy) {
-  // Given the robustness of a short message on 200 slots
+  // Given the robustness of a short message on 200 slots of 8 bits (one Reed–Solomon block)
   const std::size_t slots = 200;
   CodecParams params;
   auto full = robustness(slots, 8, params);
@@ -36,7 +36,6 @@ TEST(ErasureBudget, VerdictsFollowTheGuaranteeAndMinRedundancy) {
   ASSERT_TRUE(capacity) << capacity.error().message;
   const std::size_t required = capacity->erasures_required;
   ASSERT_GT(full->random_erasures_survived, required);
-  ASSERT_GE(full->erasures_survived, full->random_erasures_survived - required);
 
   // When no slot is unmarked, Then the mark is allowed
   auto none = codec::erasure_budget(0, slots, *full, params);
@@ -52,22 +51,20 @@ TEST(ErasureBudget, VerdictsFollowTheGuaranteeAndMinRedundancy) {
   EXPECT_EQ(at_margin->verdict, codec::ErasureVerdict::allowed);
   EXPECT_EQ(at_margin->random_left, required);
 
-  // When one more is unmarked, Then low redundancy is refused, unless accepted
-  if (margin + 1 <= full->erasures_survived) {
-    auto below = codec::erasure_budget(margin + 1, slots, *full, params);
-    ASSERT_TRUE(below);
-    EXPECT_EQ(below->verdict, codec::ErasureVerdict::low_redundancy);
-    EXPECT_EQ(below->random_left, required - 1);
-    CodecParams accepting = params;
-    accepting.accept_low_redundancy = true;
-    auto accepted = codec::erasure_budget(margin + 1, slots, *full, accepting);
-    ASSERT_TRUE(accepted);
-    EXPECT_EQ(accepted->verdict, codec::ErasureVerdict::allowed);
-  }
-
-  // When more than the guaranteed erasures are unmarked, Then it is refused even when accepted
+  // When one more is unmarked (one block: the aimed and random figures are equal), Then low
+  // redundancy is refused, unless accepted
+  ASSERT_LE(margin + 1, full->erasures_survived);
+  auto below = codec::erasure_budget(margin + 1, slots, *full, params);
+  ASSERT_TRUE(below);
+  EXPECT_EQ(below->verdict, codec::ErasureVerdict::low_redundancy);
+  EXPECT_EQ(below->random_left, required - 1);
   CodecParams accepting = params;
   accepting.accept_low_redundancy = true;
+  auto accepted = codec::erasure_budget(margin + 1, slots, *full, accepting);
+  ASSERT_TRUE(accepted);
+  EXPECT_EQ(accepted->verdict, codec::ErasureVerdict::allowed);
+
+  // When more than the guaranteed erasures are unmarked, Then it is refused even when accepted
   auto beyond = codec::erasure_budget(full->erasures_survived + 1, slots, *full, accepting);
   ASSERT_TRUE(beyond);
   EXPECT_EQ(beyond->verdict, codec::ErasureVerdict::beyond_guarantee);
