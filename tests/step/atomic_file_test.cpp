@@ -35,7 +35,7 @@ TEST_F(AtomicFile, WritesANewFileAndLeavesNoTemporary) {
   EXPECT_EQ(read(target), "ISO-10303-21;\n");
   EXPECT_EQ(entries(), 1u);
   // Replacing an existing STEP output that is not the input is allowed.
-  ASSERT_TRUE(write_file_atomically(target, "second\n", {dir_ / "in.stp", false}));
+  ASSERT_TRUE(write_file_atomically(target, "second\n", {dir_ / "in.stp", false, {}}));
   EXPECT_EQ(read(target), "second\n");
   EXPECT_EQ(entries(), 1u);
 }
@@ -44,16 +44,16 @@ TEST_F(AtomicFile, RefusesOutputEqualToInputUnlessAsked) {
   const auto input = dir_ / "in.stp";
   write_plain(input, "original");
   for (const auto& spelling : {input, dir_ / "." / "in.stp"}) {
-    auto refused = write_file_atomically(spelling, "marked", {input, false});
+    auto refused = write_file_atomically(spelling, "marked", {input, false, {}});
     ASSERT_FALSE(refused);
     EXPECT_EQ(refused.error().code, Errc::invalid_argument);
     EXPECT_NE(refused.error().message.find("is the input"), std::string::npos);
     EXPECT_EQ(read(input), "original");
   }
   fs::create_symlink(input, dir_ / "link.stp");
-  EXPECT_FALSE(write_file_atomically(dir_ / "link.stp", "marked", {input, false}));
+  EXPECT_FALSE(write_file_atomically(dir_ / "link.stp", "marked", {input, false, {}}));
   EXPECT_EQ(read(input), "original");
-  ASSERT_TRUE(write_file_atomically(input, "marked", {input, true}));
+  ASSERT_TRUE(write_file_atomically(input, "marked", {input, true, {}}));
   EXPECT_EQ(read(input), "marked");
   EXPECT_EQ(entries(), 2u);  // in.stp and link.stp, no temporary
 }
@@ -62,7 +62,7 @@ TEST_F(AtomicFile, TheInputIsNeverTouched) {
   const auto input = dir_ / "in.stp";
   write_plain(input, "original");
   const auto before = fs::last_write_time(input);
-  ASSERT_TRUE(write_file_atomically(dir_ / "out.stp", "marked", {input, false}));
+  ASSERT_TRUE(write_file_atomically(dir_ / "out.stp", "marked", {input, false, {}}));
   EXPECT_EQ(read(input), "original");
   EXPECT_EQ(fs::last_write_time(input), before);
   EXPECT_EQ(read(dir_ / "out.stp"), "marked");
@@ -156,14 +156,14 @@ TEST_F(AtomicFile, TheOutputIsNeverMoreReadableThanTheInput) {
     return st.st_mode & 0777;
   };
   // When it is marked, Then the output is private too
-  EXPECT_TRUE(write_file_atomically(dir_ / "private.stp", "x", {input}));
+  EXPECT_TRUE(write_file_atomically(dir_ / "private.stp", "x", {input, false, {}}));
   EXPECT_EQ(mode_of(dir_ / "private.stp"), 0600u);
   // And an ordinary input gives the umask's mode, never executable bits
   fs::permissions(input, fs::perms(0755));
-  EXPECT_TRUE(write_file_atomically(dir_ / "public.stp", "x", {input}));
+  EXPECT_TRUE(write_file_atomically(dir_ / "public.stp", "x", {input, false, {}}));
   EXPECT_EQ(mode_of(dir_ / "public.stp"), 0644u);
   ::umask(077);
-  EXPECT_TRUE(write_file_atomically(dir_ / "masked.stp", "x", {input}));
+  EXPECT_TRUE(write_file_atomically(dir_ / "masked.stp", "x", {input, false, {}}));
   EXPECT_EQ(mode_of(dir_ / "masked.stp"), 0600u);
   ::umask(old_mask);
 }

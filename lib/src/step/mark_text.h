@@ -16,19 +16,10 @@
 #include "knotmark/result.h"
 #include "step/bspline_entity.h"
 #include "step/part21.h"
+#include "step/references.h"
 #include "step/splice.h"
 
 namespace knotmark::step {
-
-/// Who refers to whom: for every id, the ids of the instances whose parameters name it.
-class References {
- public:
-  explicit References(const Part21File& file);
-  const std::vector<std::uint64_t>& referrers(std::uint64_t id) const noexcept;
-
- private:
-  std::unordered_map<std::uint64_t, std::vector<std::uint64_t>> referrers_;
-};
 
 /// The maps of one marked entity: a surface's u and v, or a curve's u. Empty means identity.
 struct EntityMaps {
