@@ -3,7 +3,7 @@
 # itself so that it does not wait for the OCCT layers to build. Test names get the prefix
 # "step." so that `ctest -R step` selects them.
 set(step_text_test_sources
-  part21_test.cpp bspline_entity_test.cpp splice_test.cpp atomic_file_test.cpp fuzz_smoke_test.cpp
+  part21_test.cpp bspline_entity_test.cpp splice_test.cpp atomic_file_test.cpp fuzz_smoke_test.cpp input_check_test.cpp
   corpus_text_test.cpp fuzz/fuzz_one.cpp ${KNOTMARK_STEP_TEXT_SOURCES})
 add_executable(step_text_tests ${step_text_test_sources})
 target_link_libraries(step_text_tests PRIVATE knotmark::core GTest::gtest GTest::gtest_main)

@@ -5,6 +5,7 @@ set(KNOTMARK_STEP_TEXT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/bspline_entity.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/splice.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/atomic_file.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/input_check.cpp
   CACHE INTERNAL "OCCT-free sources of the STEP layer")
 target_sources(knotmark_knotmark PRIVATE ${KNOTMARK_STEP_TEXT_SOURCES})
 

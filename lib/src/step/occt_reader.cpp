@@ -34,6 +34,7 @@
 #include <utility>
 
 #include "brep/occt_guard.h"
+#include "step/input_check.h"
 
 namespace knotmark::step {
 namespace {
@@ -182,6 +183,12 @@ Result<ReadModel> unreadable(const std::string& name) {
 }  // namespace
 
 Result<ReadModel> read_step(const std::filesystem::path& path, bool xde, ReadDetail detail) {
+  // The checked text is dropped before OCCT reads the file again: OCCT's parse is the peak.
+  if (auto checked = scan_input(path, InputUse::suspect); !checked) return Unexpected(checked.error());
+  return read_checked_step(path, xde, detail);
+}
+
+Result<ReadModel> read_checked_step(const std::filesystem::path& path, bool xde, ReadDetail detail) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status))

@@ -52,14 +52,20 @@ Result<void> init_occt();
 /// (extraction: OCCT's unit lookup walks the whole model, and the maps are one more pass).
 enum class ReadDetail { full, shape };
 
-/// Errors: io_error (missing, unreadable, a directory), parse_error (OCCT refuses the file),
-/// no_shape (nothing transferable), internal. `detail` applies to the plain read (the XDE read is
-/// always full).
+/// Checks the file's text as a suspect (scan_input, InputUse::suspect: what would crash OCCT is
+/// refused), then reads it with OCCT (read_checked_step). Errors: io_error (missing, unreadable,
+/// a directory, not a regular file), parse_error (the check or OCCT refuses the file), no_shape
+/// (nothing transferable), internal. `detail` applies to the plain read (the XDE read is always full).
 Result<ReadModel> read_step(const std::filesystem::path& path, bool xde = false, ReadDetail detail = ReadDetail::full);
+
+/// OCCT's read of a file whose text the caller has already passed through scan_input (load does,
+/// as a cover). \pre check_input accepted the file's bytes. Errors as read_step.
+Result<ReadModel> read_checked_step(const std::filesystem::path& path, bool xde = false, ReadDetail detail = ReadDetail::full);
 
 /// OCCT's plain read (no XDE) of STEP text held in memory: the same parser, transfer and shape
 /// healing as read_step of a file holding these bytes (XSControl_Reader::ReadStream), without a
-/// scratch file. `name` names the text in error messages. Errors as read_step.
+/// scratch file. `name` names the text in error messages. \pre `text` passed check_input (embed
+/// reads back its splice of a checked cover). Errors as read_step.
 Result<ReadModel> read_step_text(std::string_view text, const std::string& name);
 
 /// Writes `model.document` through XDE with 17-digit reals (DESIGN rule 6) and returns the bytes.

@@ -5,7 +5,9 @@
 #include <charconv>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <system_error>
 
 namespace knotmark::step {
@@ -581,14 +583,23 @@ Result<std::string> read_bytes(const std::filesystem::path& path) {
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) return fail(Errc::io_error, "no such file: " + path.string());
   if (std::filesystem::is_directory(status)) return fail(Errc::io_error, "is a directory, not a file: " + path.string());
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(Errc::io_error, "cannot open " + path.string() + ": " + std::strerror(errno));
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return fail(Errc::io_error, "cannot read the size of " + path.string() + ": " + ec.message());
-  std::string bytes(size, '\0');
-  in.read(bytes.data(), static_cast<std::streamsize>(size));
-  if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size)
-    return fail(Errc::io_error, "cannot read " + path.string() + " (short read)");
+  // Opened without blocking and checked on the descriptor: a FIFO (or a device) would block a
+  // reading open or read forever, and the path may have changed since the status above.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return fail(Errc::io_error, "cannot open " + path.string() + ": " + std::strerror(errno));
+  struct Closer { int fd; ~Closer() { ::close(fd); } } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return fail(Errc::io_error, "cannot read the size of " + path.string() + ": " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) return fail(Errc::io_error, "not a regular file (a FIFO, socket or device): " + path.string());
+  std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
+  std::size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return fail(Errc::io_error, "cannot read " + path.string() + ": " + std::strerror(errno));
+    if (n == 0) return fail(Errc::io_error, "cannot read " + path.string() + " (short read)");
+    got += static_cast<std::size_t>(n);
+  }
   return bytes;
 }
 

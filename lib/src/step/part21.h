@@ -118,7 +118,8 @@ class Part21File {
 /// Reads then scans. Errors: io_error (missing, a directory, unreadable), then as scan().
 [[nodiscard]] Result<Part21File> scan_file(const std::filesystem::path& path);
 
-/// Reads a whole file as bytes. Errors: io_error.
+/// Reads a whole regular file as bytes; a FIFO, socket or device is refused before anything is
+/// read from it (it could block forever). Errors: io_error.
 [[nodiscard]] Result<std::string> read_bytes(const std::filesystem::path& path);
 
 /// The parameter tree of one instance of `file`. Errors: parse_error (cannot happen for an

@@ -38,6 +38,7 @@
 #include "knotmark/knotmark.h"
 #include "knotmark/registry.h"
 #include "step/atomic_file.h"
+#include "step/input_check.h"
 #include "step/mark_text.h"
 #include "step/occt_reader.h"
 #include "step/part21.h"
@@ -236,12 +237,10 @@ void note_face_prints(Loaded& l) {
 }
 
 Result<Loaded> load(const fs::path& path, const OffsetCode& code, bool xde = false) {
-  auto bytes = step::read_bytes(path);
-  if (!bytes) return Unexpected(bytes.error());
-  std::string hash = hex_hash(*bytes);
-  auto file = step::scan(std::move(*bytes));
-  if (!file) return fail(file.error().code, path.string() + ": " + file.error().message);
-  auto read = step::read_step(path, xde);
+  auto file = step::scan_input(path, step::InputUse::cover);
+  if (!file) return Unexpected(file.error());
+  std::string hash = hex_hash(file->bytes());
+  auto read = step::read_checked_step(path, xde);
   if (!read) return Unexpected(read.error());
   return occt::guarded("surveying the model", [&]() -> Result<Loaded> {
     auto model = brep::discover(read->shape, code);
