@@ -8,7 +8,10 @@
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <STEPControl_Writer.hxx>
 
+#include <chrono>
+#include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "knotmark/brep.h"
 #include "run.h"
@@ -191,6 +194,92 @@ TEST_F(Cli, BadInputGivesItsExitCodeAndNoOutput) {
     EXPECT_NE(lookup.err.find("no such registry"), std::string::npos) << command << ": " << lookup.err;
   }
   EXPECT_FALSE(fs::exists(typo));
+}
+
+/// `text` with the first `from` replaced by `to`.
+std::string edited(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+/// `text` with every real inside CARTESIAN_POINT coordinate lists multiplied by `factor`.
+std::string scaled_points(const std::string& text, double factor) {
+  std::string out;
+  std::size_t at = 0;
+  for (std::size_t p = text.find("CARTESIAN_POINT("); p != std::string::npos; p = text.find("CARTESIAN_POINT(", p + 1)) {
+    const std::size_t open = text.find('(', text.find(',', p)), close = text.find(')', open);
+    out += text.substr(at, open + 1 - at);
+    std::stringstream coords(text.substr(open + 1, close - open - 1));
+    std::string x;
+    for (bool first = true; std::getline(coords, x, ','); first = false) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.17E", std::stod(x) * factor);
+      out += (first ? "" : ",") + std::string(buf);
+    }
+    at = close;
+  }
+  return out + text.substr(at);
+}
+
+// Text that crashed OCCT's reader (SIGSEGV), overflowed the stack, ran for tens of seconds or was
+// marked with a face silently dropped: every command refuses it with exit 2 and the entity's #id.
+TEST_F(Cli, HostileTextIsRefusedByEveryCommandWithItsEntity) {
+  const std::string text = read_text(sample_model());
+  const std::string pole = "(#40,#41,#42)";
+  ASSERT_NE(text.find(pole), std::string::npos) << "the sample's first B-spline surface changed";
+  const std::string vertex = "#22 = VERTEX_POINT('',#23)";
+  const std::string deep = std::string(100000, '(') + "0." + std::string(100000, ')');
+  struct Case { std::string name, bytes, words; bool suspect_too; };
+  const std::vector<Case> cases = {
+      {"pole-dangling", edited(text, pole, "(#888888,#41,#42)"), "#888888, which is not in the file", true},
+      {"pole-omitted", edited(text, pole, "($,#41,#42)"), "is $", true},
+      {"pole-derived", edited(text, pole, "(*,#41,#42)"), "is *", true},
+      {"pole-wrong-type", edited(text, pole, "(#13,#41,#42)"), "not a CARTESIAN_POINT", true},
+      {"vertex-dangling", edited(text, vertex, "#22 = VERTEX_POINT('',#888888)"), "not in the file", true},
+      {"self-reference", edited(text, "#20 = ORIENTED_EDGE('',*,*,#21,", "#20 = ORIENTED_EDGE('',*,*,#20,"), "cycle", true},
+      {"deep-nesting", edited(text, "CARTESIAN_POINT('',(", "CARTESIAN_POINT('',(" + deep + ","), "nested too deeply", true},
+      {"pole-1e308", edited(text, "#40 = CARTESIAN_POINT('',(", "#40 = CARTESIAN_POINT('',(1.E308,"), "#40", true},
+      {"scaled-1e300", scaled_points(text, 1e300), "beyond the largest magnitude", true},
+      {"knots-decreasing", edited(text, "0.271138325201,0.279620997461", "0.279620997461,0.271138325201"),
+       "not strictly increasing", false},
+  };
+  const fs::path original = sample_model();
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path in = dir_ / (c.name + ".step"), out = dir_ / (c.name + "-out.step");
+    std::ofstream(in, std::ios::binary) << c.bytes;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Ran embed = knotmark({"embed", in.string(), "-o", out.string(), "--key", key_, "--message", "x", "--json"});
+    EXPECT_EQ(embed.code, 2) << embed.err;
+    EXPECT_NE(embed.err.find(c.words), std::string::npos) << embed.err;
+    EXPECT_NE(embed.err.find("entity #"), std::string::npos) << embed.err;
+    EXPECT_EQ(parse(embed)["error"], to_string(Errc::parse_error)) << embed.out;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_EQ(knotmark({"inspect", in.string()}).code, 2);
+    if (c.suspect_too) {
+      const Ran extract = knotmark({"extract", in.string(), "--original", original.string(), "--key", key_});
+      EXPECT_EQ(extract.code, 2) << extract.err;
+      EXPECT_NE(extract.err.find(c.words), std::string::npos) << extract.err;
+      EXPECT_EQ(knotmark({"verify", in.string(), "--original", original.string(), "--key", key_}).code, 2);
+    }
+    // Refused before OCCT works on it: no command above took long.
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+  }
+}
+
+TEST_F(Cli, AFifoIsRefusedWithoutBlocking) {
+  const fs::path fifo = dir_ / "model.step";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"inspect", fifo.string()},
+        {"embed", fifo.string(), "-o", (dir_ / "out.step").string(), "--key", key_, "--message", "x"},
+        {"extract", fifo.string(), "--original", sample_model().string(), "--key", key_},
+        {"extract", sample_model().string(), "--original", fifo.string(), "--key", key_}}) {
+    const Ran r = knotmark(args);
+    EXPECT_EQ(r.code, 2) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace

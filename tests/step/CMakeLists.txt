@@ -39,3 +39,8 @@ add_dependencies(step_pcurve_tests knotmark_sample_model)
 knotmark_test(step_reread_tests PREFIX "step." SOURCES reread_test.cpp LIBS knotmark::knotmark)
 target_compile_definitions(step_reread_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
 add_dependencies(step_reread_tests knotmark_sample_model)
+
+# The library's file functions on text that would crash OCCT's reader (the generated sample, edited).
+knotmark_test(step_hostile_tests PREFIX "step." SOURCES hostile_input_test.cpp LIBS knotmark::knotmark)
+target_compile_definitions(step_hostile_tests PRIVATE KNOTMARK_SAMPLE_MODEL="$<TARGET_FILE:knotmark_sample_model>")
+add_dependencies(step_hostile_tests knotmark_sample_model)

@@ -66,7 +66,7 @@ TEST(InputCheck, AValidFileIsAcceptedForEveryUse) {
 
 TEST(InputCheck, ARequiredReferenceThatIsDanglingOmittedDerivedOrOfAnotherTypeIsRefused) {
   const std::vector<std::pair<std::string, std::string>> poles = {
-      {"#888888", "not in the file"}, {"$", "is $"}, {"*", "is *"}, {"#7", "not a CARTESIAN_POINT"}};
+      {"#888888", "not in the file"}, {"$", "is $"}, {"*", "is *"}, {"#7", "names #7, which is not a"}};
   for (InputUse use : {InputUse::cover, InputUse::suspect}) {
     for (const auto& [to, words] : poles) {
       expect_refused(with("((#1,#2),(#3", "((" + to + ",#2),(#3"), use, "10", words);

@@ -24,18 +24,30 @@ Unexpected refuse(std::uint64_t id, const std::string& what) {
   return fail(Errc::parse_error, "entity #" + std::to_string(id) + ": " + what);
 }
 
-// Entity types a reference may name where OCCT needs one. A target is of a type when it is a
-// simple instance of it or a complex instance with a record of that name.
-constexpr std::array<std::string_view, 1> cartesian_point = {"CARTESIAN_POINT"};
-constexpr std::array<std::string_view, 4> point = {"CARTESIAN_POINT", "POINT_ON_CURVE", "POINT_ON_SURFACE", "POINT_REPLICA"};
-constexpr std::array<std::string_view, 1> direction = {"DIRECTION"};
-constexpr std::array<std::string_view, 1> vector = {"VECTOR"};
-constexpr std::array<std::string_view, 3> loop = {"EDGE_LOOP", "VERTEX_LOOP", "POLY_LOOP"};
-constexpr std::array<std::string_view, 2> face_bound = {"FACE_BOUND", "FACE_OUTER_BOUND"};
-constexpr std::array<std::string_view, 17> curve = {
+// Entity types a reference may name where OCCT needs one, and how messages name them. A target is
+// of a type when it is a simple instance of it or a complex instance with a record of that name.
+struct TypeSet {
+  std::string_view name;
+  std::span<const std::string_view> types;  ///< empty: any type
+};
+constexpr std::array<std::string_view, 1> cartesian_point_types = {"CARTESIAN_POINT"};
+constexpr std::array<std::string_view, 4> point_types = {"CARTESIAN_POINT", "POINT_ON_CURVE", "POINT_ON_SURFACE", "POINT_REPLICA"};
+constexpr std::array<std::string_view, 1> direction_types = {"DIRECTION"};
+constexpr std::array<std::string_view, 1> vector_types = {"VECTOR"};
+constexpr std::array<std::string_view, 3> loop_types = {"EDGE_LOOP", "VERTEX_LOOP", "POLY_LOOP"};
+constexpr std::array<std::string_view, 2> face_bound_types = {"FACE_BOUND", "FACE_OUTER_BOUND"};
+constexpr std::array<std::string_view, 17> curve_types = {
     "LINE", "CIRCLE", "ELLIPSE", "HYPERBOLA", "PARABOLA", "POLYLINE", "TRIMMED_CURVE", "COMPOSITE_CURVE",
     "OFFSET_CURVE_2D", "OFFSET_CURVE_3D", "B_SPLINE_CURVE", "B_SPLINE_CURVE_WITH_KNOTS", "BEZIER_CURVE",
     "UNIFORM_CURVE", "QUASI_UNIFORM_CURVE", "SURFACE_CURVE", "SEAM_CURVE"};
+constexpr TypeSet cartesian_point{"a CARTESIAN_POINT", cartesian_point_types};
+constexpr TypeSet point{"a point (CARTESIAN_POINT, POINT_ON_CURVE, POINT_ON_SURFACE, POINT_REPLICA)", point_types};
+constexpr TypeSet direction{"a DIRECTION", direction_types};
+constexpr TypeSet vector{"a VECTOR", vector_types};
+constexpr TypeSet loop{"a loop (EDGE_LOOP, VERTEX_LOOP, POLY_LOOP)", loop_types};
+constexpr TypeSet face_bound{"a FACE_BOUND or FACE_OUTER_BOUND", face_bound_types};
+constexpr TypeSet curve{"a curve", curve_types};
+constexpr TypeSet any_entity{"an entity", {}};
 
 /// How deep the references sit in the parameter.
 enum class Nesting { single, list, grid };
@@ -48,7 +60,7 @@ struct RequiredReference {
   std::string_view record;
   std::size_t param;
   Nesting nesting;
-  std::span<const std::string_view> types;  ///< empty: any type
+  TypeSet types;
   bool optional = false;                    ///< `$` allowed (the schema's OPTIONAL), else refused
   /// The record of a complex instance, which holds only its own attributes; else a simple
   /// instance's, which holds the inherited ones too (the name first).
@@ -80,10 +92,10 @@ constexpr RequiredReference required_references[] = {
     {"FACE_BOUND", 1, Nesting::single, loop},
     {"FACE_OUTER_BOUND", 1, Nesting::single, loop},
     {"ADVANCED_FACE", 1, Nesting::list, face_bound},
-    {"ADVANCED_FACE", 2, Nesting::single, {}},
+    {"ADVANCED_FACE", 2, Nesting::single, any_entity},
     {"FACE_SURFACE", 1, Nesting::list, face_bound},
-    {"FACE_SURFACE", 2, Nesting::single, {}},
-    {"REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION", 0, Nesting::single, {}, false, true},
+    {"FACE_SURFACE", 2, Nesting::single, any_entity},
+    {"REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION", 0, Nesting::single, any_entity, false, true},
     {"DEFINITIONAL_REPRESENTATION", 1, Nesting::list, curve},
 };
 
@@ -121,7 +133,8 @@ std::string describe(const Param& p) {
   }
 }
 
-bool has_type(const Part21File& file, const InstanceRecord& target, std::span<const std::string_view> types) {
+bool has_type(const Part21File& file, const InstanceRecord& target, const TypeSet& set) {
+  const auto& types = set.types;
   if (types.empty()) return true;
   if (!target.complex) return std::find(types.begin(), types.end(), file.type_name(target)) != types.end();
   auto parsed = parse_instance(file, target);
@@ -131,21 +144,14 @@ bool has_type(const Part21File& file, const InstanceRecord& target, std::span<co
   return false;
 }
 
-std::string type_list(std::span<const std::string_view> types) {
-  if (types.empty()) return "an entity";
-  std::string out;
-  for (std::size_t i = 0; i < types.size() && i < 3; ++i) out += (i ? " or " : "") + std::string(types[i]);
-  return types.size() > 3 ? out + " or another curve" : out;
-}
-
 Result<void> check_reference(const Part21File& file, std::uint64_t id, const RequiredReference& rule, const Param& p) {
   const std::string where = std::string(rule.record) + " parameter " + std::to_string(rule.param + 1);
   if (rule.optional && p.kind == Kind::omitted) return {};
-  if (p.kind != Kind::ref) return refuse(id, where + " is " + describe(p) + ", not a reference to " + type_list(rule.types));
+  if (p.kind != Kind::ref) return refuse(id, where + " is " + describe(p) + ", not a reference to " + std::string(rule.types.name));
   const InstanceRecord* target = file.find(p.ref);
   if (!target) return refuse(id, where + " names #" + std::to_string(p.ref) + ", which is not in the file");
   if (!has_type(file, *target, rule.types))
-    return refuse(id, where + " names #" + std::to_string(p.ref) + ", which is not a " + type_list(rule.types));
+    return refuse(id, where + " names #" + std::to_string(p.ref) + ", which is not " + std::string(rule.types.name));
   return {};
 }
 

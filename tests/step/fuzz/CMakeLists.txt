@@ -1,12 +1,28 @@
-# libFuzzer target over the OCCT-free STEP text layer (configure with CXX=clang++ and
-# -DKNOTMARK_BUILD_FUZZERS=ON; run_fuzz.sh does both).
+# libFuzzer targets over the OCCT-free STEP text layer (configure with CXX=clang++ and
+# -DKNOTMARK_BUILD_FUZZERS=ON; run_fuzz.sh does both). The text sources are compiled once, with
+# the sanitizers, into one object library that every target links.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(WARNING "KNOTMARK_BUILD_FUZZERS needs clang (libFuzzer); step_fuzz is not built")
+  message(WARNING "KNOTMARK_BUILD_FUZZERS needs clang (libFuzzer); the fuzz targets are not built")
   return()
 endif()
-add_executable(step_fuzz fuzz_main.cpp fuzz_one.cpp ${KNOTMARK_STEP_TEXT_SOURCES} ${PROJECT_SOURCE_DIR}/lib/src/result.cpp)
-target_include_directories(step_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/lib/include ${PROJECT_SOURCE_DIR}/lib/src
+set(fuzz_flags -fsanitize=address,undefined -fno-sanitize-recover=undefined -g -O1)
+add_library(knotmark_fuzz_text OBJECT ${KNOTMARK_STEP_TEXT_SOURCES} ${PROJECT_SOURCE_DIR}/lib/src/result.cpp)
+target_include_directories(knotmark_fuzz_text PUBLIC ${PROJECT_SOURCE_DIR}/lib/include ${PROJECT_SOURCE_DIR}/lib/src
                            ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_compile_options(step_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
-target_link_options(step_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-knotmark_warnings(step_fuzz)
+target_compile_options(knotmark_fuzz_text PUBLIC ${fuzz_flags} PRIVATE -fsanitize=fuzzer-no-link)
+knotmark_warnings(knotmark_fuzz_text)
+
+# One fuzz target: its sources, linked with libFuzzer and the text layer. A new target is one
+# call here and one name in run_fuzz.sh's list.
+function(knotmark_fuzzer name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE knotmark_fuzz_text)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  knotmark_warnings(${name})
+endfunction()
+
+# Scan, typed views, formatter and splice round trip (fuzz_one.h).
+knotmark_fuzzer(step_fuzz fuzz_main.cpp fuzz_one.cpp)
+# The checks before OCCT reads a cover or a suspect (step/input_check.h).
+knotmark_fuzzer(input_check_fuzz input_check_fuzz.cpp)
