@@ -43,6 +43,9 @@ struct Inspection {
   Capacity capacity;  ///< at the given options' robustness
 };
 
+/// Every file function checks the text before OCCT reads it: text that would crash OCCT's reader,
+/// absurd magnitudes and, in a cover, B-spline data OCCT would drop are parse_error naming the
+/// entity; a FIFO or device is io_error (docs/step-text.md, "Checks before OCCT").
 /// Errors: io_error, parse_error, no_shape.
 Result<Inspection> inspect_file(const std::filesystem::path& path, const MarkOptions& options = {});
 
