@@ -5,6 +5,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iterator>
+#include <random>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -151,6 +155,41 @@ TEST(InputCheck, InvalidBsplineDataIsRefusedInACoverOnly) {
         << cover.error().message;
     EXPECT_TRUE(checked(data, InputUse::suspect)) << name;
   }
+}
+
+// Smoke mode of input_check_fuzz, with the normal compiler: mutated copies of the valid file and
+// its hostile variants never crash the check, every refusal is a parse_error naming an entity,
+// and what passes as a cover passes as a suspect. KNOTMARK_FUZZ_SEED repeats a run.
+TEST(InputCheck, MutatedInputsKeepTheCheckInvariants) {
+  const char* fixed = std::getenv("KNOTMARK_FUZZ_SEED");
+  const unsigned seed = fixed ? static_cast<unsigned>(std::strtoul(fixed, nullptr, 10)) : std::random_device{}();
+  std::printf("InputCheck seed %u (set KNOTMARK_FUZZ_SEED to repeat)\n", seed);
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  static const std::string tokens[] = {"#", "#1", "#10", "#99", "$", "*", "(", ")", ",", "1.E300", "-1.", "0.", "'", ";"};
+  const std::string base = valid_data();
+  int refused = 0;
+  for (int i = 0; i < 3000; ++i) {
+    std::string data = base;
+    for (int k = 1 + static_cast<int>(rng() % 3); k > 0; --k) {
+      const std::size_t at = rng() % data.size();
+      if (rng() % 2) data.insert(at, tokens[rng() % std::size(tokens)]);
+      else data.erase(at, 1 + rng() % 4);
+    }
+    auto file = scan(make_file(data));
+    if (!file) continue;
+    const auto cover = check_input(*file, InputUse::cover);
+    const auto suspect = check_input(*file, InputUse::suspect);
+    ASSERT_FALSE(cover && !suspect) << data;
+    for (const auto* r : {&cover, &suspect})
+      if (!*r) {
+        ASSERT_EQ(r->error().code, Errc::parse_error) << data;
+        ASSERT_NE(r->error().message.find('#'), std::string::npos) << r->error().message;
+      }
+    refused += !cover;
+  }
+  std::printf("InputCheck: %d of 3000 mutated inputs refused as covers\n", refused);
+  EXPECT_GT(refused, 0);
 }
 
 TEST(InputCheck, EveryCorpusFilePassesAsACover) {
