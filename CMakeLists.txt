@@ -13,6 +13,7 @@ include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(KnotmarkWarnings)
 include(KnotmarkOcct)
+include(KnotmarkHeaderOnly)
 
 option(KNOTMARK_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(KNOTMARK_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})

@@ -1,6 +1,9 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(sodium REQUIRED IMPORTED_TARGET libsodium)
 find_package(SQLite3 REQUIRED)
+# libfec, for the codec's Reed–Solomon; knotmark_core is static, so the exported link interface
+# names FEC::fec, which knotmarkConfig.cmake finds again for consumers.
+find_package(FEC REQUIRED)
 configure_file(include/knotmark/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/knotmark/version.h @ONLY)
 
 # knotmark::core: math and codec, pure C++ (no OCCT header).
@@ -14,6 +17,8 @@ target_include_directories(knotmark_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(knotmark_core PRIVATE PkgConfig::sodium)
+# The public headers use std::span and other C++20: a consumer gets the standard with the target.
+target_compile_features(knotmark_core PUBLIC cxx_std_20)
 knotmark_warnings(knotmark_core)
 
 # knotmark::knotmark: everything, with the OCCT and SQLite layers.

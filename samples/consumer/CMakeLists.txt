@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.21)
 project(knotmark_consumer LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 20)
+# No CMAKE_CXX_STANDARD: the package's targets require the C++20 its headers use.
 
 find_package(knotmark 0.1 REQUIRED)
 

@@ -18,4 +18,4 @@ target_sources(knotmark_knotmark PRIVATE
 target_link_libraries(knotmark_knotmark PRIVATE PkgConfig::sodium)
 # Gauss–Legendre nodes for the check's paired quadrature (Boost.Math, header-only; build-only use).
 find_package(Boost 1.71 REQUIRED)
-target_link_libraries(knotmark_knotmark PRIVATE $<BUILD_INTERFACE:Boost::headers>)
+knotmark_header_only(knotmark_knotmark Boost::headers)

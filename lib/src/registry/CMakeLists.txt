@@ -4,4 +4,5 @@ find_package(nlohmann_json 3 REQUIRED)
 target_sources(knotmark_knotmark PRIVATE
   record_cbor.cpp
   registry.cpp)
-target_link_libraries(knotmark_knotmark PRIVATE SQLiteCpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_link_libraries(knotmark_knotmark PRIVATE SQLiteCpp)
+knotmark_header_only(knotmark_knotmark nlohmann_json::nlohmann_json)

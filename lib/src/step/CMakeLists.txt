@@ -26,6 +26,9 @@ target_include_directories(knotmark_xde PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${
 knotmark_link_occt(knotmark_xde PRIVATE)
 knotmark_warnings(knotmark_xde)
 add_dependencies(knotmark_knotmark knotmark_xde)
+# Where occt_reader.cpp looks for the module: the build tree's, and the installed one relative to
+# the installed program (bin/ → lib/knotmark/), so that an installed tree can move.
+file(RELATIVE_PATH xde_from_bindir ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/knotmark)
 set_source_files_properties(occt_reader.cpp TARGET_DIRECTORY knotmark_knotmark PROPERTIES COMPILE_DEFINITIONS
-  "KNOTMARK_BUILD_DIR=\"${PROJECT_BINARY_DIR}\";KNOTMARK_XDE_MODULE_BUILD=\"$<TARGET_FILE:knotmark_xde>\";KNOTMARK_XDE_MODULE_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/knotmark/$<TARGET_FILE_NAME:knotmark_xde>\"")
+  "KNOTMARK_BUILD_DIR=\"${PROJECT_BINARY_DIR}\";KNOTMARK_XDE_MODULE_BUILD=\"$<TARGET_FILE:knotmark_xde>\";KNOTMARK_XDE_MODULE_NAME=\"$<TARGET_FILE_NAME:knotmark_xde>\";KNOTMARK_XDE_MODULE_FROM_BINDIR=\"${xde_from_bindir}/$<TARGET_FILE_NAME:knotmark_xde>\";KNOTMARK_XDE_MODULE_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/knotmark/$<TARGET_FILE_NAME:knotmark_xde>\"")
 target_link_libraries(knotmark_knotmark PUBLIC ${CMAKE_DL_LIBS})

@@ -24,10 +24,12 @@
 #include <boost/iostreams/device/array.hpp>
 #include <boost/iostreams/stream.hpp>
 #include <dlfcn.h>
+#include <link.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -101,7 +103,7 @@ void map_entities(STEPControl_Reader& reader, ReadModel& out) {
 }
 
 /// The XDE module (occt_reader.h, XdeReadCall): the file named by KNOTMARK_XDE_MODULE, else the
-/// build tree's for programs of the build tree, else the installed one; loaded once, kept loaded.
+/// build tree's for programs of the build tree, else the installed one (installed_xde_module).
 struct XdeModule {
   XdeReadFunction read = nullptr;
   XdeWriteFunction write = nullptr;
@@ -115,11 +117,36 @@ bool in_build_tree() {
   return !ec && exe.compare(0, build.size(), build) == 0 && exe.size() > build.size() && exe[build.size()] == '/';
 }
 
+/// The directory of the file that holds this code: the program (knotmark statically linked) or
+/// libknotmark.so. dladdr names the main program by argv[0], so /proc/self/exe names it here.
+std::filesystem::path code_directory() {
+  Dl_info info{};
+  link_map* map = nullptr;
+  static const char anchor = 0;
+  std::error_code ec;
+  if (::dladdr1(&anchor, &info, reinterpret_cast<void**>(&map), RTLD_DL_LINKMAP) && map && map->l_name &&
+      *map->l_name)
+    return std::filesystem::canonical(map->l_name, ec).parent_path();
+  return std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
+}
+
+/// The installed module, found from where this code is so that an installed tree works from any
+/// prefix: from a program in bin/ (KNOTMARK_XDE_MODULE_FROM_BINDIR), from the library in lib/,
+/// and last the configure-time path, for a program installed elsewhere that links the static library.
+std::string installed_xde_module() {
+  const std::filesystem::path here = code_directory();
+  std::error_code ec;
+  for (const std::filesystem::path& candidate :
+       {here / KNOTMARK_XDE_MODULE_FROM_BINDIR, here / "knotmark" / KNOTMARK_XDE_MODULE_NAME})
+    if (!here.empty() && std::filesystem::is_regular_file(candidate, ec)) return candidate.lexically_normal().string();
+  return KNOTMARK_XDE_MODULE_INSTALLED;
+}
+
 const XdeModule& xde_module() {
   static const XdeModule module = [] {
     XdeModule m;
     const char* chosen = std::getenv("KNOTMARK_XDE_MODULE");
-    const std::string path = chosen && *chosen ? chosen : in_build_tree() ? KNOTMARK_XDE_MODULE_BUILD : KNOTMARK_XDE_MODULE_INSTALLED;
+    const std::string path = chosen && *chosen ? chosen : in_build_tree() ? KNOTMARK_XDE_MODULE_BUILD : installed_xde_module();
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       const char* why = ::dlerror();
