@@ -25,7 +25,7 @@ namespace {
 
 /// Seeds are seed_base + 1 + the file's index in the sorted listing of the corpus folder.
 constexpr std::uint32_t seed_base = 2000;
-/// Relative area and volume drift accepted after a mark (issue 3).
+/// Relative area and volume drift accepted after a mark (MarkCheck::passed).
 constexpr double property_drift_bound = 1e-10;
 
 struct CorpusFile {
@@ -117,9 +117,9 @@ TEST_P(File, Marks) {
     ::testing::ScopedFakeTestPartResultReporter collect(
         ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
     r = run_cycle(shape, "corpus", seed_base + 1 + std::uint32_t(cf.index), false);
-    // Area and volume as the embed accepts them: within 1e-10 (issue 3), or within twice the
+    // Area and volume as the embed accepts them: within 1e-10, or within twice the
     // noise the integrator shows on the same faces (docs/pipeline.md). check_mark's adaptive
-    // figure no longer needs the noise on knot-line crossings (pcurves refined there,
+    // figure needs no noise on knot-line crossings (pcurves refined there,
     // occt__trj3_s1-id-203); four files still do, on faces where BRepGProp is off on both sides
     // without any crossing (docs/brep.md, "Area drift of a marked face").
     auto within = [](double drift, double noise) { return drift <= property_drift_bound || drift <= 2 * noise; };

@@ -1,5 +1,5 @@
 #pragma once
-// Shapes built in code for the brep tests (issue 3).
+// Shapes built in code for the brep tests.
 
 #include <TopoDS_Shape.hxx>
 

@@ -19,7 +19,7 @@ void silence_occt() {
 }
 
 bool write_step_exact(const TopoDS_Shape& shape, const std::string& path) {
-  if (!STEPControl_Controller::Init()) return false;  // DESIGN rule 7: statics exist only after Init
+  if (!STEPControl_Controller::Init()) return false;  // statics set before Init are ignored
   // Keep instances as instances: with the default (write.step.assembly = 0) the writer bakes each
   // instance's location into copies of its geometry, so a part's nets leave the part's frame.
   if (!Interface_Static::SetIVal("write.step.assembly", 1)) return false;

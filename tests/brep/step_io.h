@@ -1,5 +1,6 @@
 #pragma once
-// STEP write (17 significant digits, notes §3.1 (a)) and read for the round-trip tests.
+// STEP write (17 significant digits, the only float format that reads back exactly) and read for
+// the round-trip tests.
 
 #include <TopoDS_Shape.hxx>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Marking and reading OCCT shapes (issue 3): primitives, canonical slot order, exact in-place
+// Marking and reading OCCT shapes: primitives, canonical slot order, exact in-place
 // rewrite of B-spline knots and weights (and of every dependent pcurve), checks and extraction.
 // The only public header with OCCT types; it needs nothing beyond TopoDS_Shape.
 
@@ -21,7 +21,7 @@ namespace knotmark {
 /// Why a surface direction or an edge curve carries no slot.
 enum class SkipReason : std::uint8_t {
   not_bspline,         ///< plane, cylinder, line, circle, ... (nothing to reparameterize)
-  periodic,            ///< periodic direction or curve (DESIGN rule 1)
+  periodic,            ///< periodic direction or curve (a map there would not survive a re-read)
   closed,              ///< geometrically closed direction or curve (re-read makes it periodic)
   unclamped,           ///< end multiplicity below degree + 1
   degenerate_edge,     ///< an edge without a 3D curve
@@ -96,7 +96,7 @@ enum class AreaIntegrator : std::uint8_t {
 };
 const char* to_string(AreaIntegrator integrator) noexcept;
 
-/// The exactness figures of a mark (issue 3). Deviations are relative to the cover's model size.
+/// The exactness figures of a mark. Deviations are relative to the cover's model size.
 struct MarkCheck {
   bool valid_before = false, valid_after = false;  ///< BRepCheck_Analyzer
   /// When valid before and not after: the failing sub-shapes and their BRepCheck statuses.
@@ -132,7 +132,7 @@ struct MarkCheck {
   /// face is unchanged even where OCCT's adaptive area integrator disagrees with itself.
   double max_boundary_deviation_rel = -1;
   std::size_t primitives_compared = 0, primitives_unmatched = 0;
-  /// All figures within issue 3's bounds (deviation ≤ 1e-12, drifts ≤ 1e-10, counts equal, ...).
+  /// All figures within their bounds (deviation ≤ 1e-12, drifts ≤ 1e-10, counts equal, ...).
   bool passed() const noexcept;
   /// passed() without the area and volume drifts (for models where the integrator's own noise,
   /// area_noise_rel / volume_noise_rel, exceeds 1e-10; the boundary and deviation figures decide).

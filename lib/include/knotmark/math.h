@@ -119,7 +119,8 @@ struct Reparameterization {
 };
 
 /// \pre the direction is open: the caller (who knows about periodicity) must never pass a closed or
-/// periodic direction with a non-affine map (DESIGN rule 1); this function cannot tell.
+/// periodic direction with a non-affine map (the STEP reader would drop the last pole row, whose
+/// weights the map changed); this function cannot tell.
 /// The map must be increasing, with its pole outside, on the whole flat knot range (the domain for
 /// clamped vectors; for unclamped ones the external knots are mapped and enter eq. 9 too). Domain
 /// end knots that the map fixes up to rounding are copied bit-exactly.
@@ -166,7 +167,7 @@ struct MapFit {
 
 /// Least squares over all knots and weight ratios (one per pole of the direction, stego/cover);
 /// insensitive to a common weight factor and to an affine renormalisation of the stego knot range.
-/// A direction without interior knots is read from its weight ratios alone (DESIGN rule 2).
+/// A direction without interior knots is read from its weight ratios alone (the map shows there).
 /// An unchanged direction reads offset 0.
 /// Errors: degree_zero / too_few_knots for an invalid direction, invalid_argument for mismatched
 /// structure (degree, knot count, mults, ratio count, ratio ≤ 0), not_mobius_image when the

@@ -2,6 +2,9 @@
 target_sources(knotmark_knotmark PRIVATE
   occt_guard.cpp
   primitives.cpp
+  candidates.cpp
+  eligibility.cpp
+  slot_order.cpp
   parallel.cpp
   fingerprint.cpp
   nurbs_convert.cpp

@@ -1,4 +1,4 @@
-// The exactness figures of a mark (issue 3, step 6).
+// The exactness figures of a mark: validity, deviations, area and volume (docs/brep.md, "Checks").
 #include <BRepCheck.hxx>
 #include <BRepCheck_Analyzer.hxx>
 #include <BRepCheck_ListOfStatus.hxx>
@@ -47,12 +47,13 @@
 namespace knotmark {
 namespace {
 
-/// Largest point deviation accepted after a mark (issue 3): far below OCCT's Precision::Confusion()
+/// Largest point deviation accepted after a mark: far below OCCT's Precision::Confusion()
 /// (1e-7), far above double rounding (1e-15 × model size).
 constexpr double shape_tolerance_rel = 1e-12;
-/// Area and volume must agree to this relative precision (issue 3; adaptive integration, rule 11).
+/// Area and volume must agree to this relative precision, which the adaptive integrators reach.
 constexpr double property_tolerance_rel = 1e-10;
-/// The adaptive BRepGProp integrators' requested relative error (DESIGN rule 11).
+/// The adaptive BRepGProp integrators' requested relative error: OCCT's default Gauss order
+/// drifts by 1e-4 on reparameterized faces and would hide real errors.
 constexpr double gprop_eps = 1e-10;
 /// Samples per direction for the evaluation check, and for the projection check.
 constexpr int eval_samples = 9;
@@ -443,405 +444,474 @@ struct PairedRule {
   std::span<const MobiusMap> maps;
 };
 
+/// The cover and stego as the check compares them: their sub-shapes by index (TopExp::MapShapes),
+/// their face occurrences in BRepGProp's order, and which occurrence pairs changed.
+struct Compared {
+  TopTools_IndexedMapOfShape f0, f1, e0, e1, v0, v1;
+  std::vector<TopoDS_Face> o0, o1;
+  bool corresponds = false;   ///< same counts: a copy explores in the same order
+  std::vector<bool> changed;  ///< per occurrence pair; all true when they do not correspond
+  std::vector<TopoDS_Face> changed0, changed1;
+};
+
+/// Where the faces that fail a figure are blamed: check_marked_model's `blame`, when the
+/// topologies correspond (else nothing is attributed); the primitives of faces are found once,
+/// on the first failure, so that a passing check costs nothing more.
+struct Attribution {
+  std::vector<brep::FaceBlame>* blame = nullptr;
+  const brep::Model* marked = nullptr;
+  std::optional<brep::PrimitivesOfFaces> primitives_of;
+  [[nodiscard]] bool wanted() const { return blame != nullptr; }
+  void add(brep::FaceBlame::Kind kind, int face, std::string why, const TopoDS_Shape& changed_face) {
+    if (!primitives_of) primitives_of.emplace(*marked);
+    blame->push_back({kind, face, std::move(why), (*primitives_of)(changed_face)});
+  }
+};
+
+/// Counts of faces, edges and vertices, the largest edge tolerance raise, and the face pairing.
+Compared compare_topology(const TopoDS_Shape& cover, const TopoDS_Shape& stego, MarkCheck& c) {
+  Compared compared;
+  auto& [f0, f1, e0, e1, v0, v1, o0, o1, corresponds, changed, changed0, changed1] = compared;
+  TopExp::MapShapes(cover, TopAbs_FACE, f0);
+  TopExp::MapShapes(stego, TopAbs_FACE, f1);
+  TopExp::MapShapes(cover, TopAbs_EDGE, e0);
+  TopExp::MapShapes(stego, TopAbs_EDGE, e1);
+  TopExp::MapShapes(cover, TopAbs_VERTEX, v0);
+  TopExp::MapShapes(stego, TopAbs_VERTEX, v1);
+  c.faces_before = std::size_t(f0.Extent());
+  c.faces_after = std::size_t(f1.Extent());
+  c.edges_before = std::size_t(e0.Extent());
+  c.edges_after = std::size_t(e1.Extent());
+  c.vertices_before = std::size_t(v0.Extent());
+  c.vertices_after = std::size_t(v1.Extent());
+  // Edge tolerances edge by edge when the topology corresponds (a copy explores in the same
+  // order), else the largest tolerance of each.
+  c.max_tolerance_raise = -std::numeric_limits<double>::infinity();
+  if (e0.Extent() == e1.Extent()) {
+    for (int i = 1; i <= e0.Extent(); ++i)
+      c.max_tolerance_raise = std::max(c.max_tolerance_raise, BRep_Tool::Tolerance(TopoDS::Edge(e1(i))) -
+                                                                  BRep_Tool::Tolerance(TopoDS::Edge(e0(i))));
+  } else {
+    double t0 = 0, t1 = 0;
+    for (int i = 1; i <= e0.Extent(); ++i) t0 = std::max(t0, BRep_Tool::Tolerance(TopoDS::Edge(e0(i))));
+    for (int i = 1; i <= e1.Extent(); ++i) t1 = std::max(t1, BRep_Tool::Tolerance(TopoDS::Edge(e1(i))));
+    c.max_tolerance_raise = t1 - t0;
+  }
+  if (e0.Extent() == 0) c.max_tolerance_raise = 0;
+  // The face occurrences in BRepGProp's order, paired when the topologies correspond; a pair
+  // is changed unless both signatures are equal (all faces are, when they do not correspond).
+  for (TopExp_Explorer x(cover, TopAbs_FACE); x.More(); x.Next()) o0.push_back(TopoDS::Face(x.Current()));
+  for (TopExp_Explorer x(stego, TopAbs_FACE); x.More(); x.Next()) o1.push_back(TopoDS::Face(x.Current()));
+  corresponds = o0.size() == o1.size() && f0.Extent() == f1.Extent() && e0.Extent() == e1.Extent() &&
+                v0.Extent() == v1.Extent();
+  changed.assign(o0.size(), true);
+  if (corresponds)
+    for (std::size_t i = 0; i < o0.size(); ++i) changed[i] = face_signature(o0[i]) != face_signature(o1[i]);
+  if (corresponds)
+    for (std::size_t i = 0; i < o0.size(); ++i)
+      if (changed[i]) { changed0.push_back(o0[i]); changed1.push_back(o1[i]); }
+  c.faces_compared = corresponds ? changed0.size() : o0.size();
+  return compared;
+}
+
+/// valid_before, valid_after and invalid_after: BRepCheck of the changed faces, or of both shapes
+/// when the topologies do not correspond; the invalid faces are blamed.
+void check_validity(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Compared& compared, Attribution& blame_to,
+                    MarkCheck& c) {
+  const auto& [f0, f1, e0, e1, v0, v1, o0, o1, corresponds, changed, changed0, changed1] = compared;
+  // Validity: of the changed faces with their wires, edges and vertices (each in the context of
+  // the face), as BRepCheck_Analyzer of the whole shape checks them; the other faces, and the
+  // sub-shapes' checks in their context, read bit-identical data. Shells and solids are not
+  // re-checked: their checks are topological (connexity, closure, orientation), and the
+  // topology is the cover's (the counts above and the pairing).
+  auto faces_compound = [](const std::vector<TopoDS_Face>& faces) {
+    TopoDS_Compound out;
+    BRep_Builder b;
+    b.MakeCompound(out);
+    for (const TopoDS_Face& f : faces) b.Add(out, f);
+    return out;
+  };
+  const TopoDS_Shape checked0 = corresponds ? TopoDS_Shape(faces_compound(changed0)) : cover;
+  const TopoDS_Shape checked1 = corresponds ? TopoDS_Shape(faces_compound(changed1)) : stego;
+  // The analyzer keeps a result, with adaptors, for every sub-shape it checked (tens of MB on
+  // a large model): it lives only while validity and its attribution need it (this function).
+  c.valid_before = BRepCheck_Analyzer(checked0).IsValid();
+  const BRepCheck_Analyzer after(checked1);
+  c.valid_after = after.IsValid();
+  std::vector<bool> faulty(changed1.size(), false);  // by the test hook
+  std::string faults;
+  if (corresponds && check_fault())
+    for (std::size_t k = 0; k < changed1.size(); ++k) {
+      const int index = f1.FindIndex(changed1[k]);
+      if (!check_fault()(index)) continue;
+      faulty[k] = true;
+      c.valid_after = false;
+      faults += "FACE " + std::to_string(index) + ": test fault; ";
+    }
+  if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
+  if (blame_to.wanted() && c.valid_before && !c.valid_after)
+    for (std::size_t k = 0; k < changed1.size(); ++k) {
+      const std::string failures = faulty[k] ? std::string("test fault") : face_failures(after, changed1[k]);
+      if (failures.empty()) continue;
+      const int index = f1.FindIndex(changed1[k]);
+      blame_to.add(brep::FaceBlame::Kind::invalid, index,
+                   "face " + std::to_string(index) + " invalid when marked (" + failures + ")", changed1[k]);
+    }
+}
+
+
+/// Area and volume before and after, their drifts and the noise that can explain them; the faces
+/// that carry a drift above the bound are blamed.
+void check_properties(const TopoDS_Shape& cover, const Compared& compared, const brep::Model* marked, const PairedRule* paired,
+                      Attribution& blame_to, MarkCheck& c) {
+  const auto& [f0, f1, e0, e1, v0, v1, o0, o1, corresponds, changed, changed0, changed1] = compared;
+  // Area and volume: the totals at OCCT's fixed Gauss order (they are only the denominators),
+  // the changed faces by the paired rule where it applies, else adaptively on both sides;
+  // unchanged faces cancel exactly.
+  TopTools_IndexedMapOfShape solids;
+  TopExp::MapShapes(cover, TopAbs_SOLID, solids);
+  const bool with_volume = solids.Extent() > 0;
+  gp_XYZ centre(0, 0, 0);  // a point near the model, as BRepGProp takes the vertices' mean
+  for (int i = 1; i <= v0.Extent(); ++i) centre += BRep_Tool::Pnt(TopoDS::Vertex(v0(i))).XYZ();
+  if (v0.Extent() > 0) centre /= double(v0.Extent());
+  const gp_Pnt origin(centre);
+  auto sum = [&](const std::vector<TopoDS_Face>& faces, double eps) {
+    FaceIntegrals t;
+    for (const TopoDS_Face& f : faces) {
+      const FaceIntegrals x = integrate(f, origin, eps, with_volume);
+      t.area += x.area;
+      t.volume += x.volume;
+    }
+    return t;
+  };
+  // The groups compared: each changed face with its counterpart, or all faces of each side
+  // when the topologies do not correspond.
+  std::vector<std::vector<TopoDS_Face>> g0, g1;
+  if (corresponds) {
+    for (std::size_t i = 0; i < changed0.size(); ++i) {
+      g0.push_back({changed0[i]});
+      g1.push_back({changed1[i]});
+    }
+  } else {
+    g0.push_back(o0);
+    g1.push_back(o1);
+  }
+  // Cover and stego are separate objects (a deep copy: no shared geometry, adaptors or caches),
+  // so their integrals run side by side; BRepGProp_Gauss keeps no global state (OCCT 7.6).
+  using Integrals = std::vector<FaceIntegrals>;
+  auto both = [&](const std::vector<std::size_t>& which, double eps) {
+    auto side = [&](const std::vector<std::vector<TopoDS_Face>>& groups) {
+      Integrals out;
+      for (std::size_t k : which) out.push_back(sum(groups[k], eps));
+      return out;
+    };
+    const brep::Helpers helper(1);  // none when KNOTMARK_THREADS=1 or no core is idle (parallel.h)
+    auto stego_side = std::async(helper.count() ? std::launch::async : std::launch::deferred, [&] { return side(g1); });
+    Integrals cover_side = side(g0);
+    return std::pair{std::move(cover_side), stego_side.get()};
+  };
+  // The paired rule (check_marked_model): each changed face pair at once, with the maps of its
+  // stego surface (identity for a surface without a slot: a face changed by its edges only).
+  std::vector<bool> by_rule(g0.size(), false);
+  Integrals i0(g0.size()), i1(g0.size());
+  if (paired && marked && corresponds) {
+    c.integrator = AreaIntegrator::paired;
+    const auto maps_of = surface_maps(*marked, paired->maps);
+    for (std::size_t k = 0; k < g0.size(); ++k) {
+      TopLoc_Location loc;
+      const Handle(Geom_Surface) s1 = BRep_Tool::Surface(changed1[k], loc);
+      if (s1.IsNull()) continue;
+      const auto m = maps_of.find(brep::unwrap(s1).get());
+      const brep::SurfaceMaps maps = m == maps_of.end() ? brep::SurfaceMaps{} : m->second;
+      const auto x = brep::paired_integrals(changed0[k], changed1[k], maps, origin, with_volume);
+      if (!x) continue;
+      i0[k] = x->cover;
+      i1[k] = x->stego;
+      by_rule[k] = true;
+      ++c.faces_paired;
+    }
+  }
+  std::vector<std::size_t> adaptive;
+  for (std::size_t k = 0; k < g0.size(); ++k)
+    if (!by_rule[k]) adaptive.push_back(k);
+  {
+    auto [a0, a1] = both(adaptive, gprop_eps);
+    for (std::size_t j = 0; j < adaptive.size(); ++j) {
+      i0[adaptive[j]] = a0[j];
+      i1[adaptive[j]] = a1[j];
+    }
+  }
+  // The totals, only denominators: by the paired rule when it took every changed face (their
+  // cover sides are at hand) and applies to every other face, else at OCCT's fixed Gauss order
+  // (eps ≥ 1), whose error (1e-8–1e-5 on B-spline faces) is nothing to a denominator. Never a
+  // mix: OCCT's Vinert and the rule use different per-face forms of the divergence theorem, which
+  // only agree summed over a closed shell.
+  auto rule_total = [&]() -> std::optional<FaceIntegrals> {
+    if (c.faces_paired != g0.size()) return std::nullopt;
+    FaceIntegrals t;
+    for (std::size_t i = 0, k = 0; i < o0.size(); ++i) {
+      std::optional<FaceIntegrals> x;
+      if (changed[i]) x = i0[k++];
+      else x = brep::face_integrals(o0[i], origin, with_volume);
+      if (!x) return std::nullopt;
+      t.area += x->area;
+      t.volume += x->volume;
+    }
+    return t;
+  };
+  std::optional<FaceIntegrals> by_rule_total;
+  if (c.integrator == AreaIntegrator::paired) by_rule_total = rule_total();
+  const FaceIntegrals total = by_rule_total ? *by_rule_total : sum(o0, 1.0);
+  const double area_scale = std::max(std::abs(total.area), 1e-300);
+  const double volume_scale = std::max(std::abs(total.volume), 1e-300);
+  const Integrals first0 = i0, first1 = i1;
+  auto change = [&](double FaceIntegrals::*what) {
+    double d = 0;
+    for (std::size_t k = 0; k < i0.size(); ++k) d += i1[k].*what - i0[k].*what;
+    return d;
+  };
+  auto drift = [&](double FaceIntegrals::*what, double scale) { return std::abs(change(what)) / scale; };
+  auto update_drifts = [&] {
+    c.area_drift_rel = drift(&FaceIntegrals::area, area_scale);
+    c.volume_drift_rel = with_volume ? drift(&FaceIntegrals::volume, volume_scale) : 0.0;
+  };
+  update_drifts();
+  // A drift above the bound: the groups that carry it (the largest disagreements, until the
+  // others sum to at most a tenth of the bound) are integrated again at finer requests, on
+  // both sides, until the drift is within the bound. On real trimmed B-spline faces the 1e-10
+  // request can settle on a value 3e-7 off that only 1e-14 corrects
+  // (soarm100__Wrist_Roll_Pitch_SO101: one face, the cover's side).
+  auto carriers = [&](double FaceIntegrals::*what, double scale, std::vector<bool>& pick) {
+    std::vector<std::size_t> order(i0.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    auto gap = [&](std::size_t k) { return std::abs(i1[k].*what - i0[k].*what); };
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return gap(a) > gap(b); });
+    double rest = 0;
+    for (std::size_t k : order) rest += gap(k);
+    for (std::size_t k : order) {
+      if (rest <= 0.1 * property_tolerance_rel * scale) break;
+      pick[k] = true;
+      rest -= gap(k);
+    }
+  };
+  // The groups that carry whichever drift is above the bound.
+  auto drift_carriers = [&] {
+    std::vector<bool> pick(i0.size(), false);
+    if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
+    if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
+    return pick;
+  };
+  for (double eps : refinement_eps) {
+    if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
+    const std::vector<bool> pick = drift_carriers();
+    std::vector<std::size_t> which;  // the paired rule has no finer request: its figure stands
+    for (std::size_t k = 0; k < pick.size(); ++k)
+      if (pick[k] && !by_rule[k]) which.push_back(k);
+    if (which.empty()) break;
+    auto [r0, r1] = both(which, eps);
+    for (std::size_t j = 0; j < which.size(); ++j) {
+      i0[which[j]] = r0[j];
+      i1[which[j]] = r1[j];
+    }
+    c.finest_eps = eps;
+    update_drifts();
+  }
+  // The noise that can explain what drift is left: how far the groups that still disagree
+  // moved from their 1e-10 integrals to their finest ones, the larger of cover and stego (the
+  // integrator can struggle on either side). Groups that agree do not lend theirs.
+  // (A group "still disagrees" above bound / (10 n): all below that could not make a tenth of it.)
+  const double group_floor = property_tolerance_rel / (10.0 * double(std::max<std::size_t>(g0.size(), 1)));
+  auto moved = [&](const Integrals& a, const Integrals& b, double FaceIntegrals::*what, double scale) {
+    double d = 0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (std::abs(i1[k].*what - i0[k].*what) > group_floor * scale) d += std::abs(a[k].*what - b[k].*what);
+    return d / scale;
+  };
+  c.area_noise_rel = std::max(moved(first0, i0, &FaceIntegrals::area, area_scale), moved(first1, i1, &FaceIntegrals::area, area_scale));
+  c.volume_noise_rel = with_volume ? std::max(moved(first0, i0, &FaceIntegrals::volume, volume_scale),
+                                              moved(first1, i1, &FaceIntegrals::volume, volume_scale)) : 0.0;
+  // The faces that carry a drift still above the bound, for the caller that can leave them unmarked.
+  if (blame_to.wanted() && (c.area_drift_rel > property_tolerance_rel || c.volume_drift_rel > property_tolerance_rel)) {
+    const std::vector<bool> pick = drift_carriers();
+    for (std::size_t k = 0; k < pick.size(); ++k) {
+      if (!pick[k]) continue;
+      const int index = f1.FindIndex(changed1[k]);
+      std::ostringstream why;
+      why << "face " << index << " area drift " << std::abs(i1[k].area - i0[k].area) / area_scale;
+      if (with_volume) why << ", volume drift " << std::abs(i1[k].volume - i0[k].volume) / volume_scale;
+      why << " when marked";
+      blame_to.add(brep::FaceBlame::Kind::drift, index, why.str(), changed1[k]);
+    }
+  }
+  c.area_before = total.area;
+  c.area_after = total.area + change(&FaceIntegrals::area);
+  c.volume_before = total.volume;
+  c.volume_after = total.volume + change(&FaceIntegrals::volume);
+}
+
+/// The largest distances of one primitive's sample points from its stego match: at the mapped
+/// parameters (evaluation) and to the stego geometry (projection).
+struct Deviation {
+  double eval = 0, projection = 0;
+};
+
+/// Of cover surface `pi` (`p`, recorded as `pr`) from stego net `m.stego_index` under orientation
+/// `o`; nullopt when a direction does not read as a Möbius image.
+std::optional<Deviation> surface_deviation(const brep::Primitive& p, const CoverRecord& record, std::size_t pi,
+                                           const brep::StegoNets& nets, const brep::Match& m, std::uint8_t o,
+                                           double size) {
+  const PrimitiveRecord& pr = record.primitives[pi];
+  // A direction without a slot is unmapped: read it as the identity (a closed direction's
+  // weights cannot be compared row by row after the reader made it periodic).
+  bool slot_u = false, slot_v = false;
+  for (const SlotRecord& s : record.slots)
+    if (s.primitive == pi) (s.kind == SlotKind::surface_v ? slot_v : slot_u) = true;
+  auto identity = [&](Direction d) -> Result<brep::DirectionReading> {
+    brep::DirectionReading r;
+    r.where = brep::match_direction(pr.kind, pr.orientation, o, d);
+    const Handle(Geom_BSplineSurface)& s1 = nets.surfaces[m.stego_index];
+    // Bounds(), not the knots: a direction the reader made periodic has a periodic knot layout.
+    double ulo, uhi, vlo, vhi;
+    s1->Bounds(ulo, uhi, vlo, vhi);
+    r.stego_domain = r.where.stego_dir == Direction::u ? Interval{ulo, uhi} : Interval{vlo, vhi};
+    return r;
+  };
+  auto ru = slot_u ? brep::read_direction(pr, Direction::u, nets, m.stego_index, o) : identity(Direction::u);
+  auto rv = slot_v ? brep::read_direction(pr, Direction::v, nets, m.stego_index, o) : identity(Direction::v);
+  if (!ru || !rv) return std::nullopt;
+  const Handle(Geom_BSplineSurface)& s1 = nets.surfaces[m.stego_index];
+  // An unmapped direction (closed, periodic) goes by its bounds: its knots may be a periodic
+  // layout, in the cover or after a re-read, where KnotVector::domain() does not apply.
+  double cu0, cu1, cv0, cv1;
+  p.surface->Bounds(cu0, cu1, cv0, cv1);
+  const Interval cu{cu0, cu1}, cv{cv0, cv1};
+  auto unmapped = [](const brep::DirectionReading& r, Interval cover_domain, double x) {
+    const double t = (x - cover_domain.lo) / cover_domain.length();
+    return r.where.reversed ? r.stego_domain.hi - t * r.stego_domain.length()
+                            : r.stego_domain.lo + t * r.stego_domain.length();
+  };
+  const bool swapped = ru->where.stego_dir == Direction::v;
+  double eval_dev = 0, proj_dev = 0;
+  // The stego (u, v) of a cover (u, v) by the fitted maps.
+  auto mapped = [&](double u, double v) {
+    const double a = slot_u ? brep::stego_parameter(*ru, pr.u, ru->fit.map(u)) : unmapped(*ru, cu, u);
+    const double b = slot_v ? brep::stego_parameter(*rv, pr.v, rv->fit.map(v)) : unmapped(*rv, cv, v);
+    return swapped ? std::pair{b, a} : std::pair{a, b};
+  };
+  const auto us = samples_in(slot_u ? pr.u.domain() : cu, eval_samples),
+             vs = samples_in(slot_v ? pr.v.domain() : cv, eval_samples);
+  for (double u : us)
+    for (double v : vs) {
+      const auto [a, b] = mapped(u, v);
+      eval_dev = std::max(eval_dev, p.surface->Value(u, v).Distance(s1->Value(a, b)));
+    }
+  // The distance of cover points to the stego surface: Newton from the mapped parameters
+  // (any surface point bounds the distance from above, so a small one proves it small);
+  // Extrema's global search, set up once per surface, only where that stays above the bound.
+  const auto up = samples_in(cu, projection_samples), vp = samples_in(cv, projection_samples);
+  double ulo, uhi, vlo, vhi;
+  s1->Bounds(ulo, uhi, vlo, vhi);
+  std::optional<GeomAPI_ProjectPointOnSurf> projector;
+  for (double u : up)
+    for (double v : vp) {
+      const gp_Pnt target = p.surface->Value(u, v);
+      const auto [a, b] = mapped(u, v);
+      double d = refine_on_surface(*s1, target, std::clamp(a, ulo, uhi), std::clamp(b, vlo, vhi));
+      if (!(d <= shape_tolerance_rel * size)) {
+        if (!projector) projector.emplace().Init(s1, ulo, uhi, vlo, vhi, Extrema_ExtAlgo_Grad);
+        projector->Perform(target);
+        if (projector->NbPoints() > 0) {
+          double pu = 0, pv = 0;
+          projector->LowerDistanceParameters(pu, pv);
+          d = std::min({d, projector->LowerDistance(), refine_on_surface(*s1, target, pu, pv)});
+        }
+      }
+      proj_dev = std::max(proj_dev, d);
+    }
+  return Deviation{eval_dev, proj_dev};
+}
+
+/// Of cover curve `p` (recorded as `pr`), as surface_deviation.
+std::optional<Deviation> curve_deviation(const brep::Primitive& p, const PrimitiveRecord& pr,
+                                         const brep::StegoNets& nets, const brep::Match& m, std::uint8_t o,
+                                         double size) {
+  auto r = brep::read_direction(pr, Direction::u, nets, m.stego_index, o);
+  if (!r) return std::nullopt;
+  const Handle(Geom_BSplineCurve)& c1 = nets.curves[m.stego_index - nets.surfaces.size()];
+  double eval_dev = 0, proj_dev = 0;
+  for (double u : samples_in(pr.u.domain(), eval_samples * eval_samples))
+    eval_dev = std::max(eval_dev, p.curve->Value(u).Distance(c1->Value(brep::stego_parameter(*r, pr.u, r->fit.map(u)))));
+  std::optional<GeomAPI_ProjectPointOnCurve> projector;  // as for surfaces
+  for (double u : samples_in(pr.u.domain(), projection_samples * projection_samples)) {
+    const gp_Pnt target = p.curve->Value(u);
+    const double t = std::clamp(brep::stego_parameter(*r, pr.u, r->fit.map(u)), c1->FirstParameter(), c1->LastParameter());
+    double d = refine_on_curve(*c1, target, t);
+    if (!(d <= shape_tolerance_rel * size)) {
+      if (!projector) projector.emplace().Init(c1, c1->FirstParameter(), c1->LastParameter());
+      projector->Perform(target);
+      if (projector->NbPoints() > 0)
+        d = std::min({d, projector->LowerDistance(), refine_on_curve(*c1, target, projector->LowerDistanceParameter())});
+    }
+    proj_dev = std::max(proj_dev, d);
+  }
+  return Deviation{eval_dev, proj_dev};
+}
+
+/// The deviations of each markable primitive from its match in the stego (evaluation at mapped
+/// parameters, projection), of the changed faces' boundaries, and the primitive counts.
+Result<void> check_deviations(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const Compared& compared,
+                              const brep::Model* marked, MarkCheck& c) {
+  const auto& [f0, f1, e0, e1, v0, v1, o0, o1, corresponds, changed, changed0, changed1] = compared;
+  // Deviations of each markable primitive from its match in the stego: those of the model that
+  // was marked (its record is the cover's), else every markable primitive of the cover.
+  Result<brep::Model> discovered = marked && corresponds ? Result<brep::Model>(brep::Model{}) : brep::discover(cover);
+  if (!discovered) return fail(discovered.error().code, discovered.error().message);
+  const CoverRecord& record = marked && corresponds ? marked->survey.record : discovered->survey.record;
+  const std::vector<brep::Primitive> primitives =
+      marked && corresponds ? cover_primitives(*marked, f0, f1, e0, e1) : std::move(discovered->primitives);
+  const double size = record.model_size > 0 ? record.model_size : 1.0;
+  if (corresponds) c.max_boundary_deviation_rel = boundary_deviation(changed0, changed1) / size;
+  const brep::StegoNets nets = brep::all_nets(stego);
+  const auto matches = brep::match(record, nets);
+  for (std::size_t pi = 0; pi < primitives.size(); ++pi) {
+    const brep::Primitive& p = primitives[pi];
+    const PrimitiveRecord& pr = record.primitives[pi];
+    const auto& m = matches[pi];
+    if (!m || (p.kind == PrimitiveKind::surface ? p.surface.IsNull() : p.curve.IsNull())) {
+      ++c.primitives_unmatched;
+      continue;
+    }
+    ++c.primitives_compared;
+    // As extraction does: a symmetric net matches under several orientations; the cover's own
+    // orientation is the right one when it is among them.
+    std::uint8_t o = m->stego_orientations.front();
+    for (std::uint8_t cand : m->stego_orientations)
+      if (cand == pr.orientation) o = cand;
+    const std::optional<Deviation> d = p.kind == PrimitiveKind::surface
+                                           ? surface_deviation(p, record, pi, nets, *m, o, size)
+                                           : curve_deviation(p, pr, nets, *m, o, size);
+    if (!d) {
+      ++c.primitives_unmatched;
+      continue;
+    }
+    c.max_eval_deviation_rel = std::max(c.max_eval_deviation_rel, d->eval / size);
+    c.max_projection_deviation_rel = std::max(c.max_projection_deviation_rel, d->projection / size);
+  }
+  return {};
+}
+
 Result<MarkCheck> check(const TopoDS_Shape& cover, const TopoDS_Shape& stego, const brep::Model* marked,
                         std::vector<brep::FaceBlame>* blame, const PairedRule* paired = nullptr,
                         const std::function<void()>& after_validity = {}) {
   return occt::guarded("check_mark", [&]() -> Result<MarkCheck> {
     if (cover.IsNull() || stego.IsNull()) return fail(Errc::invalid_argument, "check_mark: null shape");
     MarkCheck c;
-    TopTools_IndexedMapOfShape f0, f1, e0, e1, v0, v1;
-    TopExp::MapShapes(cover, TopAbs_FACE, f0);
-    TopExp::MapShapes(stego, TopAbs_FACE, f1);
-    TopExp::MapShapes(cover, TopAbs_EDGE, e0);
-    TopExp::MapShapes(stego, TopAbs_EDGE, e1);
-    TopExp::MapShapes(cover, TopAbs_VERTEX, v0);
-    TopExp::MapShapes(stego, TopAbs_VERTEX, v1);
-    c.faces_before = std::size_t(f0.Extent());
-    c.faces_after = std::size_t(f1.Extent());
-    c.edges_before = std::size_t(e0.Extent());
-    c.edges_after = std::size_t(e1.Extent());
-    c.vertices_before = std::size_t(v0.Extent());
-    c.vertices_after = std::size_t(v1.Extent());
-    // Edge tolerances edge by edge when the topology corresponds (a copy explores in the same
-    // order), else the largest tolerance of each.
-    c.max_tolerance_raise = -std::numeric_limits<double>::infinity();
-    if (e0.Extent() == e1.Extent()) {
-      for (int i = 1; i <= e0.Extent(); ++i)
-        c.max_tolerance_raise = std::max(c.max_tolerance_raise, BRep_Tool::Tolerance(TopoDS::Edge(e1(i))) -
-                                                                    BRep_Tool::Tolerance(TopoDS::Edge(e0(i))));
-    } else {
-      double t0 = 0, t1 = 0;
-      for (int i = 1; i <= e0.Extent(); ++i) t0 = std::max(t0, BRep_Tool::Tolerance(TopoDS::Edge(e0(i))));
-      for (int i = 1; i <= e1.Extent(); ++i) t1 = std::max(t1, BRep_Tool::Tolerance(TopoDS::Edge(e1(i))));
-      c.max_tolerance_raise = t1 - t0;
-    }
-    if (e0.Extent() == 0) c.max_tolerance_raise = 0;
-
-    // The face occurrences in BRepGProp's order, paired when the topologies correspond; a pair
-    // is changed unless both signatures are equal (all faces are, when they do not correspond).
-    std::vector<TopoDS_Face> o0, o1;
-    for (TopExp_Explorer x(cover, TopAbs_FACE); x.More(); x.Next()) o0.push_back(TopoDS::Face(x.Current()));
-    for (TopExp_Explorer x(stego, TopAbs_FACE); x.More(); x.Next()) o1.push_back(TopoDS::Face(x.Current()));
-    const bool corresponds = o0.size() == o1.size() && f0.Extent() == f1.Extent() && e0.Extent() == e1.Extent() &&
-                             v0.Extent() == v1.Extent();
-    std::vector<bool> changed(o0.size(), true);
-    if (corresponds)
-      for (std::size_t i = 0; i < o0.size(); ++i) changed[i] = face_signature(o0[i]) != face_signature(o1[i]);
-    std::vector<TopoDS_Face> changed0, changed1;
-    if (corresponds)
-      for (std::size_t i = 0; i < o0.size(); ++i)
-        if (changed[i]) { changed0.push_back(o0[i]); changed1.push_back(o1[i]); }
-    c.faces_compared = corresponds ? changed0.size() : o0.size();
-
-    // Validity: of the changed faces with their wires, edges and vertices (each in the context of
-    // the face), as BRepCheck_Analyzer of the whole shape checks them; the other faces, and the
-    // sub-shapes' checks in their context, read bit-identical data. Shells and solids are not
-    // re-checked: their checks are topological (connexity, closure, orientation), and the
-    // topology is the cover's (the counts above and the pairing).
-    auto faces_compound = [](const std::vector<TopoDS_Face>& faces) {
-      TopoDS_Compound out;
-      BRep_Builder b;
-      b.MakeCompound(out);
-      for (const TopoDS_Face& f : faces) b.Add(out, f);
-      return out;
-    };
-    const TopoDS_Shape checked0 = corresponds ? TopoDS_Shape(faces_compound(changed0)) : cover;
-    const TopoDS_Shape checked1 = corresponds ? TopoDS_Shape(faces_compound(changed1)) : stego;
-    // Attribution only on a failure, so a passing check costs nothing more.
-    const bool attribute = blame && marked && corresponds;
-    std::optional<brep::PrimitivesOfFaces> primitives_of;
-    {
-      // The analyzer keeps a result, with adaptors, for every sub-shape it checked (tens of MB on
-      // a large model): it lives only while validity and its attribution need it.
-      c.valid_before = BRepCheck_Analyzer(checked0).IsValid();
-      const BRepCheck_Analyzer after(checked1);
-      c.valid_after = after.IsValid();
-      std::vector<bool> faulty(changed1.size(), false);  // by the test hook
-      std::string faults;
-      if (corresponds && check_fault())
-        for (std::size_t k = 0; k < changed1.size(); ++k) {
-          const int index = f1.FindIndex(changed1[k]);
-          if (!check_fault()(index)) continue;
-          faulty[k] = true;
-          c.valid_after = false;
-          faults += "FACE " + std::to_string(index) + ": test fault; ";
-        }
-      if (c.valid_before && !c.valid_after) c.invalid_after = faults + invalidity(after, stego);
-      if (attribute && c.valid_before && !c.valid_after) primitives_of.emplace(*marked);
-      if (primitives_of)
-        for (std::size_t k = 0; k < changed1.size(); ++k) {
-          const std::string failures = faulty[k] ? std::string("test fault") : face_failures(after, changed1[k]);
-          if (failures.empty()) continue;
-          const int index = f1.FindIndex(changed1[k]);
-          blame->push_back({brep::FaceBlame::Kind::invalid, index, "face " + std::to_string(index) +
-                            " invalid when marked (" + failures + ")", (*primitives_of)(changed1[k])});
-        }
-    }
+    const Compared compared = compare_topology(cover, stego, c);
+    Attribution blame_to{blame && marked && compared.corresponds ? blame : nullptr, marked, std::nullopt};
+    check_validity(cover, stego, compared, blame_to, c);
     if (after_validity) after_validity();
-
-    // Area and volume: the totals at OCCT's fixed Gauss order (they are only the denominators),
-    // the changed faces by the paired rule where it applies, else adaptively on both sides;
-    // unchanged faces cancel exactly.
-    TopTools_IndexedMapOfShape solids;
-    TopExp::MapShapes(cover, TopAbs_SOLID, solids);
-    const bool with_volume = solids.Extent() > 0;
-    gp_XYZ centre(0, 0, 0);  // a point near the model, as BRepGProp takes the vertices' mean
-    for (int i = 1; i <= v0.Extent(); ++i) centre += BRep_Tool::Pnt(TopoDS::Vertex(v0(i))).XYZ();
-    if (v0.Extent() > 0) centre /= double(v0.Extent());
-    const gp_Pnt origin(centre);
-    auto sum = [&](const std::vector<TopoDS_Face>& faces, double eps) {
-      FaceIntegrals t;
-      for (const TopoDS_Face& f : faces) {
-        const FaceIntegrals x = integrate(f, origin, eps, with_volume);
-        t.area += x.area;
-        t.volume += x.volume;
-      }
-      return t;
-    };
-    // The groups compared: each changed face with its counterpart, or all faces of each side
-    // when the topologies do not correspond.
-    std::vector<std::vector<TopoDS_Face>> g0, g1;
-    if (corresponds) {
-      for (std::size_t i = 0; i < changed0.size(); ++i) {
-        g0.push_back({changed0[i]});
-        g1.push_back({changed1[i]});
-      }
-    } else {
-      g0.push_back(o0);
-      g1.push_back(o1);
-    }
-    // Cover and stego are separate objects (a deep copy: no shared geometry, adaptors or caches),
-    // so their integrals run side by side; BRepGProp_Gauss keeps no global state (OCCT 7.6).
-    using Integrals = std::vector<FaceIntegrals>;
-    auto both = [&](const std::vector<std::size_t>& which, double eps) {
-      auto side = [&](const std::vector<std::vector<TopoDS_Face>>& groups) {
-        Integrals out;
-        for (std::size_t k : which) out.push_back(sum(groups[k], eps));
-        return out;
-      };
-      const brep::Helpers helper(1);  // none when KNOTMARK_THREADS=1 or no core is idle (parallel.h)
-      auto stego_side = std::async(helper.count() ? std::launch::async : std::launch::deferred, [&] { return side(g1); });
-      Integrals cover_side = side(g0);
-      return std::pair{std::move(cover_side), stego_side.get()};
-    };
-    // The paired rule (check_marked_model): each changed face pair at once, with the maps of its
-    // stego surface (identity for a surface without a slot: a face changed by its edges only).
-    std::vector<bool> by_rule(g0.size(), false);
-    Integrals i0(g0.size()), i1(g0.size());
-    if (paired && marked && corresponds) {
-      c.integrator = AreaIntegrator::paired;
-      const auto maps_of = surface_maps(*marked, paired->maps);
-      for (std::size_t k = 0; k < g0.size(); ++k) {
-        TopLoc_Location loc;
-        const Handle(Geom_Surface) s1 = BRep_Tool::Surface(changed1[k], loc);
-        if (s1.IsNull()) continue;
-        const auto m = maps_of.find(brep::unwrap(s1).get());
-        const brep::SurfaceMaps maps = m == maps_of.end() ? brep::SurfaceMaps{} : m->second;
-        const auto x = brep::paired_integrals(changed0[k], changed1[k], maps, origin, with_volume);
-        if (!x) continue;
-        i0[k] = x->cover;
-        i1[k] = x->stego;
-        by_rule[k] = true;
-        ++c.faces_paired;
-      }
-    }
-    std::vector<std::size_t> adaptive;
-    for (std::size_t k = 0; k < g0.size(); ++k)
-      if (!by_rule[k]) adaptive.push_back(k);
-    {
-      auto [a0, a1] = both(adaptive, gprop_eps);
-      for (std::size_t j = 0; j < adaptive.size(); ++j) {
-        i0[adaptive[j]] = a0[j];
-        i1[adaptive[j]] = a1[j];
-      }
-    }
-    // The totals, only denominators: by the paired rule when it took every changed face (their
-    // cover sides are at hand) and applies to every other face, else at OCCT's fixed Gauss order
-    // (eps ≥ 1), whose error (1e-8–1e-5 on B-spline faces) is nothing to a denominator. Never a
-    // mix: OCCT's Vinert and the rule use different per-face forms of the divergence theorem, which
-    // only agree summed over a closed shell.
-    auto rule_total = [&]() -> std::optional<FaceIntegrals> {
-      if (c.faces_paired != g0.size()) return std::nullopt;
-      FaceIntegrals t;
-      for (std::size_t i = 0, k = 0; i < o0.size(); ++i) {
-        std::optional<FaceIntegrals> x;
-        if (changed[i]) x = i0[k++];
-        else x = brep::face_integrals(o0[i], origin, with_volume);
-        if (!x) return std::nullopt;
-        t.area += x->area;
-        t.volume += x->volume;
-      }
-      return t;
-    };
-    std::optional<FaceIntegrals> by_rule_total;
-    if (c.integrator == AreaIntegrator::paired) by_rule_total = rule_total();
-    const FaceIntegrals total = by_rule_total ? *by_rule_total : sum(o0, 1.0);
-    const double area_scale = std::max(std::abs(total.area), 1e-300);
-    const double volume_scale = std::max(std::abs(total.volume), 1e-300);
-    const Integrals first0 = i0, first1 = i1;
-    auto change = [&](double FaceIntegrals::*what) {
-      double d = 0;
-      for (std::size_t k = 0; k < i0.size(); ++k) d += i1[k].*what - i0[k].*what;
-      return d;
-    };
-    auto drift = [&](double FaceIntegrals::*what, double scale) { return std::abs(change(what)) / scale; };
-    auto update_drifts = [&] {
-      c.area_drift_rel = drift(&FaceIntegrals::area, area_scale);
-      c.volume_drift_rel = with_volume ? drift(&FaceIntegrals::volume, volume_scale) : 0.0;
-    };
-    update_drifts();
-    // A drift above the bound: the groups that carry it (the largest disagreements, until the
-    // others sum to at most a tenth of the bound) are integrated again at finer requests, on
-    // both sides, until the drift is within the bound. On real trimmed B-spline faces the 1e-10
-    // request can settle on a value 3e-7 off that only 1e-14 corrects
-    // (soarm100__Wrist_Roll_Pitch_SO101: one face, the cover's side).
-    auto carriers = [&](double FaceIntegrals::*what, double scale, std::vector<bool>& pick) {
-      std::vector<std::size_t> order(i0.size());
-      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-      auto gap = [&](std::size_t k) { return std::abs(i1[k].*what - i0[k].*what); };
-      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return gap(a) > gap(b); });
-      double rest = 0;
-      for (std::size_t k : order) rest += gap(k);
-      for (std::size_t k : order) {
-        if (rest <= 0.1 * property_tolerance_rel * scale) break;
-        pick[k] = true;
-        rest -= gap(k);
-      }
-    };
-    // The groups that carry whichever drift is above the bound.
-    auto drift_carriers = [&] {
-      std::vector<bool> pick(i0.size(), false);
-      if (c.area_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::area, area_scale, pick);
-      if (c.volume_drift_rel > property_tolerance_rel) carriers(&FaceIntegrals::volume, volume_scale, pick);
-      return pick;
-    };
-    for (double eps : refinement_eps) {
-      if (c.area_drift_rel <= property_tolerance_rel && c.volume_drift_rel <= property_tolerance_rel) break;
-      const std::vector<bool> pick = drift_carriers();
-      std::vector<std::size_t> which;  // the paired rule has no finer request: its figure stands
-      for (std::size_t k = 0; k < pick.size(); ++k)
-        if (pick[k] && !by_rule[k]) which.push_back(k);
-      if (which.empty()) break;
-      auto [r0, r1] = both(which, eps);
-      for (std::size_t j = 0; j < which.size(); ++j) {
-        i0[which[j]] = r0[j];
-        i1[which[j]] = r1[j];
-      }
-      c.finest_eps = eps;
-      update_drifts();
-    }
-    // The noise that can explain what drift is left: how far the groups that still disagree
-    // moved from their 1e-10 integrals to their finest ones, the larger of cover and stego (the
-    // integrator can struggle on either side). Groups that agree do not lend theirs.
-    // (A group "still disagrees" above bound / (10 n): all below that could not make a tenth of it.)
-    const double group_floor = property_tolerance_rel / (10.0 * double(std::max<std::size_t>(g0.size(), 1)));
-    auto moved = [&](const Integrals& a, const Integrals& b, double FaceIntegrals::*what, double scale) {
-      double d = 0;
-      for (std::size_t k = 0; k < a.size(); ++k)
-        if (std::abs(i1[k].*what - i0[k].*what) > group_floor * scale) d += std::abs(a[k].*what - b[k].*what);
-      return d / scale;
-    };
-    c.area_noise_rel = std::max(moved(first0, i0, &FaceIntegrals::area, area_scale), moved(first1, i1, &FaceIntegrals::area, area_scale));
-    c.volume_noise_rel = with_volume ? std::max(moved(first0, i0, &FaceIntegrals::volume, volume_scale),
-                                                moved(first1, i1, &FaceIntegrals::volume, volume_scale)) : 0.0;
-    // The faces that carry a drift still above the bound, for the caller that can leave them unmarked.
-    if (attribute && (c.area_drift_rel > property_tolerance_rel || c.volume_drift_rel > property_tolerance_rel)) {
-      if (!primitives_of) primitives_of.emplace(*marked);
-      const std::vector<bool> pick = drift_carriers();
-      for (std::size_t k = 0; k < pick.size(); ++k) {
-        if (!pick[k]) continue;
-        const int index = f1.FindIndex(changed1[k]);
-        std::ostringstream why;
-        why << "face " << index << " area drift " << std::abs(i1[k].area - i0[k].area) / area_scale;
-        if (with_volume) why << ", volume drift " << std::abs(i1[k].volume - i0[k].volume) / volume_scale;
-        why << " when marked";
-        blame->push_back({brep::FaceBlame::Kind::drift, index, why.str(), (*primitives_of)(changed1[k])});
-      }
-    }
-    c.area_before = total.area;
-    c.area_after = total.area + change(&FaceIntegrals::area);
-    c.volume_before = total.volume;
-    c.volume_after = total.volume + change(&FaceIntegrals::volume);
-
-    // Deviations of each markable primitive from its match in the stego: those of the model that
-    // was marked (its record is the cover's), else every markable primitive of the cover.
-    Result<brep::Model> discovered = marked && corresponds ? Result<brep::Model>(brep::Model{}) : brep::discover(cover);
-    if (!discovered) return fail(discovered.error().code, discovered.error().message);
-    const CoverRecord& record = marked && corresponds ? marked->survey.record : discovered->survey.record;
-    const std::vector<brep::Primitive> primitives =
-        marked && corresponds ? cover_primitives(*marked, f0, f1, e0, e1) : std::move(discovered->primitives);
-    const double size = record.model_size > 0 ? record.model_size : 1.0;
-    if (corresponds) c.max_boundary_deviation_rel = boundary_deviation(changed0, changed1) / size;
-    const brep::StegoNets nets = brep::all_nets(stego);
-    const auto matches = brep::match(record, nets);
-    for (std::size_t pi = 0; pi < primitives.size(); ++pi) {
-      const brep::Primitive& p = primitives[pi];
-      const PrimitiveRecord& pr = record.primitives[pi];
-      const auto& m = matches[pi];
-      if (!m || (p.kind == PrimitiveKind::surface ? p.surface.IsNull() : p.curve.IsNull())) {
-        ++c.primitives_unmatched;
-        continue;
-      }
-      ++c.primitives_compared;
-      // As extraction does: a symmetric net matches under several orientations; the cover's own
-      // orientation is the right one when it is among them.
-      std::uint8_t o = m->stego_orientations.front();
-      for (std::uint8_t cand : m->stego_orientations)
-        if (cand == pr.orientation) o = cand;
-      if (p.kind == PrimitiveKind::surface) {
-        // A direction without a slot is unmapped: read it as the identity (a closed direction's
-        // weights cannot be compared row by row after the reader made it periodic).
-        bool slot_u = false, slot_v = false;
-        for (const SlotRecord& s : record.slots)
-          if (s.primitive == pi) (s.kind == SlotKind::surface_v ? slot_v : slot_u) = true;
-        auto identity = [&](Direction d) -> Result<brep::DirectionReading> {
-          brep::DirectionReading r;
-          r.where = brep::match_direction(pr.kind, pr.orientation, o, d);
-          const Handle(Geom_BSplineSurface)& s1 = nets.surfaces[m->stego_index];
-          // Bounds(), not the knots: a direction the reader made periodic has a periodic knot layout.
-          double ulo, uhi, vlo, vhi;
-          s1->Bounds(ulo, uhi, vlo, vhi);
-          r.stego_domain = r.where.stego_dir == Direction::u ? Interval{ulo, uhi} : Interval{vlo, vhi};
-          return r;
-        };
-        auto ru = slot_u ? brep::read_direction(pr, Direction::u, nets, m->stego_index, o) : identity(Direction::u);
-        auto rv = slot_v ? brep::read_direction(pr, Direction::v, nets, m->stego_index, o) : identity(Direction::v);
-        if (!ru || !rv) { ++c.primitives_unmatched; continue; }
-        const Handle(Geom_BSplineSurface)& s1 = nets.surfaces[m->stego_index];
-        // An unmapped direction (closed, periodic) goes by its bounds: its knots may be a periodic
-        // layout, in the cover or after a re-read, where KnotVector::domain() does not apply.
-        double cu0, cu1, cv0, cv1;
-        p.surface->Bounds(cu0, cu1, cv0, cv1);
-        const Interval cu{cu0, cu1}, cv{cv0, cv1};
-        auto unmapped = [](const brep::DirectionReading& r, Interval cover_domain, double x) {
-          const double t = (x - cover_domain.lo) / cover_domain.length();
-          return r.where.reversed ? r.stego_domain.hi - t * r.stego_domain.length()
-                                  : r.stego_domain.lo + t * r.stego_domain.length();
-        };
-        const bool swapped = ru->where.stego_dir == Direction::v;
-        double eval_dev = 0, proj_dev = 0;
-        // The stego (u, v) of a cover (u, v) by the fitted maps.
-        auto mapped = [&](double u, double v) {
-          const double a = slot_u ? brep::stego_parameter(*ru, pr.u, ru->fit.map(u)) : unmapped(*ru, cu, u);
-          const double b = slot_v ? brep::stego_parameter(*rv, pr.v, rv->fit.map(v)) : unmapped(*rv, cv, v);
-          return swapped ? std::pair{b, a} : std::pair{a, b};
-        };
-        const auto us = samples_in(slot_u ? pr.u.domain() : cu, eval_samples),
-                   vs = samples_in(slot_v ? pr.v.domain() : cv, eval_samples);
-        for (double u : us)
-          for (double v : vs) {
-            const auto [a, b] = mapped(u, v);
-            eval_dev = std::max(eval_dev, p.surface->Value(u, v).Distance(s1->Value(a, b)));
-          }
-        // The distance of cover points to the stego surface: Newton from the mapped parameters
-        // (any surface point bounds the distance from above, so a small one proves it small);
-        // Extrema's global search, set up once per surface, only where that stays above the bound.
-        const auto up = samples_in(cu, projection_samples), vp = samples_in(cv, projection_samples);
-        double ulo, uhi, vlo, vhi;
-        s1->Bounds(ulo, uhi, vlo, vhi);
-        std::optional<GeomAPI_ProjectPointOnSurf> projector;
-        for (double u : up)
-          for (double v : vp) {
-            const gp_Pnt target = p.surface->Value(u, v);
-            const auto [a, b] = mapped(u, v);
-            double d = refine_on_surface(*s1, target, std::clamp(a, ulo, uhi), std::clamp(b, vlo, vhi));
-            if (!(d <= shape_tolerance_rel * size)) {
-              if (!projector) projector.emplace().Init(s1, ulo, uhi, vlo, vhi, Extrema_ExtAlgo_Grad);
-              projector->Perform(target);
-              if (projector->NbPoints() > 0) {
-                double pu = 0, pv = 0;
-                projector->LowerDistanceParameters(pu, pv);
-                d = std::min({d, projector->LowerDistance(), refine_on_surface(*s1, target, pu, pv)});
-              }
-            }
-            proj_dev = std::max(proj_dev, d);
-          }
-        c.max_eval_deviation_rel = std::max(c.max_eval_deviation_rel, eval_dev / size);
-        c.max_projection_deviation_rel = std::max(c.max_projection_deviation_rel, proj_dev / size);
-      } else {
-        auto r = brep::read_direction(pr, Direction::u, nets, m->stego_index, o);
-        if (!r) { ++c.primitives_unmatched; continue; }
-        const Handle(Geom_BSplineCurve)& c1 = nets.curves[m->stego_index - nets.surfaces.size()];
-        double eval_dev = 0, proj_dev = 0;
-        for (double u : samples_in(pr.u.domain(), eval_samples * eval_samples))
-          eval_dev = std::max(eval_dev, p.curve->Value(u).Distance(c1->Value(brep::stego_parameter(*r, pr.u, r->fit.map(u)))));
-        std::optional<GeomAPI_ProjectPointOnCurve> projector;  // as for surfaces
-        for (double u : samples_in(pr.u.domain(), projection_samples * projection_samples)) {
-          const gp_Pnt target = p.curve->Value(u);
-          const double t = std::clamp(brep::stego_parameter(*r, pr.u, r->fit.map(u)), c1->FirstParameter(), c1->LastParameter());
-          double d = refine_on_curve(*c1, target, t);
-          if (!(d <= shape_tolerance_rel * size)) {
-            if (!projector) projector.emplace().Init(c1, c1->FirstParameter(), c1->LastParameter());
-            projector->Perform(target);
-            if (projector->NbPoints() > 0)
-              d = std::min({d, projector->LowerDistance(), refine_on_curve(*c1, target, projector->LowerDistanceParameter())});
-          }
-          proj_dev = std::max(proj_dev, d);
-        }
-        c.max_eval_deviation_rel = std::max(c.max_eval_deviation_rel, eval_dev / size);
-        c.max_projection_deviation_rel = std::max(c.max_projection_deviation_rel, proj_dev / size);
-      }
-    }
+    check_properties(cover, compared, marked, paired, blame_to, c);
+    if (auto d = check_deviations(cover, stego, compared, marked, c); !d) return fail(d.error().code, d.error().message);
     return c;
   });
 }

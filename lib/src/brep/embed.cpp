@@ -1,5 +1,5 @@
 // Embedding: every slot's Möbius map applied in place to its primitive, and every dependent pcurve,
-// edge range and vertex parameter rewritten exactly (DESIGN rules 3, 4, 9; notes §6.2).
+// edge range and vertex parameter rewritten exactly (docs/brep.md, "Embedding").
 #include <BRepTools.hxx>
 #include <BinTools.hxx>
 #include <BRep_Builder.hxx>
@@ -330,7 +330,8 @@ Result<EmbedReport> brep::embed_model(const brep::Model& model, TopoDS_Shape& sh
       }
     }
 
-    // 3. Apply: only setters whose preconditions were checked above (DESIGN rule 9).
+    // 3. Apply: only setters whose preconditions were checked above (Geom setters do not check
+    // their input and can leave a surface half-modified when they throw).
     for (const NewSurface& ns : new_surfaces) {
       Geom_BSplineSurface& s = *ns.surface;
       // A non-rational surface may carry a weight array of another size than its poles: OCCT's
@@ -364,7 +365,7 @@ Result<EmbedReport> brep::embed_model(const brep::Model& model, TopoDS_Shape& sh
       const double tol = stored_tolerance(np.edge);
       if (np.c2.IsNull()) builder.UpdateEdge(np.edge, np.c1, np.surface, np.location, tol);
       else builder.UpdateEdge(np.edge, np.c1, np.c2, np.surface, np.location, tol);
-      // UpdateEdge resets the pcurve range to the 3D range (notes §6.2).
+      // UpdateEdge resets the pcurve range to the 3D range (BRep_Builder::UpdateCurves).
       builder.Range(np.edge, np.surface, np.location, np.first, np.last);
       ++report.pcurves_rewritten;
     }

@@ -61,11 +61,9 @@ namespace {
 /// quantum (docs/brep.md); unit directions and angles (radians) to the same fraction of 1.
 constexpr double face_quantum_rel = 1e-9;
 /// Prints within this fraction of the model size (lengths) or of 1 (directions, angles, normalised
-/// knots, relative weights) are the same face: the tolerance that extraction's net matching accepts
-/// (match.cpp's match_tolerance_rel), so that every re-export whose mark still reads (reals
-/// rounded to 8 or 6 significant digits move a value by up to 5e-9 or 5e-7 of itself; a suspect
-/// registered onto its cover carries the fit's error too) judges its faces the same.
-constexpr double face_tolerance_rel = 1e-5;
+/// knots, relative weights) are the same face: extraction's net matching tolerance, so that every
+/// re-export whose mark still reads judges its faces the same.
+constexpr double face_tolerance_rel = net_match_tolerance_rel;
 constexpr auto face_tolerance_quanta = std::int64_t(face_tolerance_rel / face_quantum_rel);
 
 using Ints = std::vector<std::int64_t>;
@@ -163,7 +161,8 @@ void describe_bspline(const Geom_BSplineSurface& stored, const Handle(Geom_BSpli
   const Handle(Geom_BSplineSurface) periodic = closed_form(*moved, face_tolerance_rel * model_size);
   const Geom_BSplineSurface& s = periodic.IsNull() ? *moved : *periodic;
   const RepeatedRows rep = repeated_rows(s);
-  const int nu = s.NbUPoles() - int(rep.u), nv = s.NbVPoles() - int(rep.v);
+  const PoleCounts counts = distinct_pole_counts(s);
+  const int nu = int(counts.u), nv = int(counts.v);
   // Named pairs: std::minmax returns references, which must not outlive temporaries.
   const std::pair<int, int> du{s.UDegree(), nu}, dv{s.VDegree(), nv};
   const auto& [a, b] = std::minmax(du, dv);

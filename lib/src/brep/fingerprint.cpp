@@ -36,9 +36,6 @@ std::pair<int, int> backward(int a, int b, Dims m, const Symmetry& s) {
   return {a, b};
 }
 
-/// As ShapeCustom_Surface::ConvertToPeriodic decides closure on re-read (Precision::Confusion()).
-constexpr double repeated_row_tolerance = 1e-7;
-
 bool last_row_repeats(const Geom_BSplineSurface& s, bool along_u) {
   const int n = along_u ? s.NbVPoles() : s.NbUPoles();
   const int last = along_u ? s.NbUPoles() : s.NbVPoles();
@@ -46,7 +43,7 @@ bool last_row_repeats(const Geom_BSplineSurface& s, bool along_u) {
   for (int k = 1; k <= n; ++k) {
     const gp_Pnt& a = along_u ? s.Pole(1, k) : s.Pole(k, 1);
     const gp_Pnt& b = along_u ? s.Pole(last, k) : s.Pole(k, last);
-    if (a.Distance(b) > repeated_row_tolerance) return false;
+    if (a.Distance(b) > closure_tolerance) return false;
   }
   return true;
 }
@@ -66,8 +63,8 @@ struct Net {
 Net net_of(const Geom_BSplineSurface& s) {
   Net n;
   n.kind = 0;
-  const RepeatedRows r = repeated_rows(s);
-  n.dims = {s.NbUPoles() - int(r.u), s.NbVPoles() - int(r.v)};
+  const PoleCounts counts = distinct_pole_counts(s);
+  n.dims = {int(counts.u), int(counts.v)};
   n.deg1 = s.UDegree();
   n.deg2 = s.VDegree();
   n.poles.reserve(std::size_t(n.dims.n1) * std::size_t(n.dims.n2));
@@ -155,6 +152,15 @@ NetPrint print(const Net& n, double model_size) {
 
 RepeatedRows repeated_rows(const Geom_BSplineSurface& s) {
   return {!s.IsUPeriodic() && last_row_repeats(s, true), !s.IsVPeriodic() && last_row_repeats(s, false)};
+}
+
+PoleCounts distinct_pole_counts(const Geom_BSplineSurface& s) {
+  const RepeatedRows r = repeated_rows(s);
+  return {std::size_t(s.NbUPoles() - int(r.u)), std::size_t(s.NbVPoles() - int(r.v))};
+}
+
+PoleCounts distinct_pole_counts(const PrimitiveRecord& r) {
+  return {r.u.pole_count() - std::size_t(r.repeated_u), r.v.pole_count() - std::size_t(r.repeated_v)};
 }
 
 WeightGrid without_repeated(const WeightGrid& g, RepeatedRows r) {

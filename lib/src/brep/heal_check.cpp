@@ -1,4 +1,4 @@
-// The faces that OCCT's reader heals otherwise in a marked file (issue 5; see heal_check.h).
+// The faces that OCCT's reader heals otherwise in a marked file (see heal_check.h).
 //
 // Why a re-read and not an analysis in memory: OCCT 7.6's STEP reader heals each transferred
 // shape with ShapeFix_Shape at the file's precision (STEPControl_ActorRead::PrepareUnits:

@@ -1,6 +1,6 @@
 #pragma once
 // Internal: the faces that OCCT's STEP reader heals into another topology in a marked file than
-// in its cover (issue 5). The reader's shape healing (ShapeFix_Wire, run by the FixShape operator
+// in its cover. The reader's shape healing (ShapeFix_Wire, run by the FixShape operator
 // of its read sequence) closes a small 2-D gap at a wire corner, or inserts a (degenerated) edge
 // there, by comparing the gap with the surface's resolution, a bound from its poles, knots and
 // weights: the mark changes both, not the shape, so the decision can flip. The gap is the file's

@@ -18,17 +18,16 @@
 namespace knotmark::brep {
 namespace {
 
-/// Tolerant fallback: sample poles may differ by this fraction of the model size. A re-export with
-/// 12 significant digits moves poles by ~1e-12, rounding every real to 6 digits by up to 5e-7 of
-/// a coordinate (coordinates reach about the model size); two different nets whose eight corner
-/// and mid-edge poles all agree this closely are told apart by their anchors, or left unmatched.
-constexpr double match_tolerance_rel = 1e-5;
-/// A registration hypothesis (from one pair of nets) is checked on anchors with this looser
-/// tolerance, since a small net's eight sample poles fix the rotation less precisely than the
-/// whole model does; the inliers then refit it, and the final pass uses match_tolerance_rel.
-constexpr double registration_check_rel = 1e-5;
+/// Tolerant fallback: sample poles may differ by net_match_tolerance_rel of the model size; two
+/// different nets whose eight corner and mid-edge poles all agree this closely are told apart by
+/// their anchors, or left unmatched.
+constexpr double match_tolerance_rel = net_match_tolerance_rel;
+/// A registration hypothesis (from one pair of nets) is checked on anchors with the same
+/// tolerance: a small net's eight sample poles fix the rotation less precisely than the whole
+/// model does, so the inliers then refit it before the final pass.
+constexpr double registration_check_rel = net_match_tolerance_rel;
 /// A hypothesis must put at least this many cover anchors onto suspect anchors: a chance
-/// alignment of three anchors within 1e-5 of the model size by a wrong similarity is negligible.
+/// alignment of three anchors within that tolerance by a wrong similarity is negligible.
 constexpr std::size_t min_registration_inliers = 3;
 /// Work bounds: how many rare cover primitives seed hypotheses, how many suspect nets each, and
 /// how many registration rounds (an assembly flattened by IGES moves each instance separately).
@@ -483,11 +482,9 @@ bool same_structure(const PrimitiveRecord& r, const StegoNets& nets, std::size_t
   }
   if (index >= nets.surfaces.size()) return false;
   const auto& s = nets.surfaces[index];
-  const RepeatedRows rep = repeated_rows(*s);
-  const std::pair<int, std::size_t> a{s->UDegree(), std::size_t(s->NbUPoles() - int(rep.u))},
-      b{s->VDegree(), std::size_t(s->NbVPoles() - int(rep.v))};
-  const std::pair<int, std::size_t> ra{r.u.degree, r.u.pole_count() - std::size_t(r.repeated_u)},
-      rb{r.v.degree, r.v.pole_count() - std::size_t(r.repeated_v)};
+  const PoleCounts sn = distinct_pole_counts(*s), rn = distinct_pole_counts(r);
+  const std::pair<int, std::size_t> a{s->UDegree(), sn.u}, b{s->VDegree(), sn.v};
+  const std::pair<int, std::size_t> ra{r.u.degree, rn.u}, rb{r.v.degree, rn.v};
   return (a == ra && b == rb) || (a == rb && b == ra);
 }
 

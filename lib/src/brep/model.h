@@ -65,14 +65,29 @@ KnotVector knots_of(const Geom_BSplineCurve& c);
 WeightGrid weights_of(const Geom_BSplineSurface& s);
 WeightGrid weights_of(const Geom_BSplineCurve& c);
 
-/// A closed, non-periodic surface direction repeats its first pole row as its last; the STEP reader
-/// drops that row when it makes the direction periodic (notes §1.2), so nets, pole counts and
-/// weights are compared without it.
+/// Two poles closer than this are one: the closure test of ShapeCustom_Surface::ConvertToPeriodic
+/// (Precision::Confusion()), which the STEP reader applies on re-read.
+inline constexpr double closure_tolerance = 1e-7;
+
+/// A closed, non-periodic surface direction repeats its first pole row as its last; the STEP
+/// reader drops that row when it makes the direction periodic (docs/brep.md, "Closed directions"),
+/// so nets, pole counts and weights are compared without it.
 struct RepeatedRows {
   bool u = false, v = false;
 };
 RepeatedRows repeated_rows(const Geom_BSplineSurface& s);
 WeightGrid without_repeated(const WeightGrid& g, RepeatedRows r);
+/// The pole counts along u and v without the repeated rows, of a surface or of its record.
+struct PoleCounts {
+  std::size_t u = 0, v = 0;
+};
+PoleCounts distinct_pole_counts(const Geom_BSplineSurface& s);
+PoleCounts distinct_pole_counts(const PrimitiveRecord& r);
+
+/// Nets within this fraction of the model size (poles) or of 1 (normalised knots, relative
+/// weights) are the same net to extraction: a re-export rounding every real to 6 significant
+/// digits moves a value by up to 5e-7 of the model size, and a registered suspect adds its fit's error.
+inline constexpr double net_match_tolerance_rel = 1e-5;
 
 /// A pole-grid symmetry: swap u/v, then reverse the (new) u, then the (new) v.
 struct Symmetry {

@@ -58,7 +58,7 @@ Result<Nurbs> pcurve_to_nurbs(const Handle(Geom2d_Curve)& pcurve, double first, 
   while (auto t = Handle(Geom2d_TrimmedCurve)::DownCast(c)) c = t->BasisCurve();
   Handle(Geom2d_BSplineCurve) b;
   if (c->IsKind(STANDARD_TYPE(Geom2d_Line))) {
-    // Exact and on the same parameter for a line (notes §5.3).
+    // Geom2dConvert converts a line exactly and on the same parameter (not so circles and ellipses).
     b = Geom2dConvert::CurveToBSplineCurve(new Geom2d_TrimmedCurve(c, first, last));
   } else if (auto z = Handle(Geom2d_BezierCurve)::DownCast(c)) {
     b = Geom2dConvert::CurveToBSplineCurve(z);

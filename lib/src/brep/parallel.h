@@ -48,7 +48,7 @@ class Helpers {
 /// the budget grants (at most n - 1); the first exception (Standard_Failure included) is rethrown
 /// here after all stopped. The tasks must not share mutable state (OCCT 7.6 keeps evaluation
 /// caches in the adaptors each task builds, not in shared geometry, and counts handle references
-/// atomically), and must not run an OCCT STEP translation (DESIGN rule 8).
+/// atomically), and must not run an OCCT STEP translation (OCCT 7.6's is not thread-safe).
 void run_parallel(std::size_t n, const std::function<void(std::size_t)>& task);
 
 }  // namespace knotmark::brep

@@ -1,6 +1,6 @@
 #pragma once
 // Internal: area and volume of a face and of its marked copy by one fixed quadrature in the
-// cover's parameters (the check's paired rule, issue 3 and issue 7).
+// cover's parameters (the check's paired rule; docs/brep.md, "Area drift of a marked face").
 
 #include <TopoDS_Face.hxx>
 #include <gp_Pnt.hxx>

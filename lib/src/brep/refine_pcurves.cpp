@@ -1,4 +1,4 @@
-// Pcurves refined at the surface's knot lines, for BRepGProp (issue 3).
+// Pcurves refined at the surface's knot lines, for BRepGProp (docs/brep.md, "Area drift of a marked face").
 //
 // BRepGProp_Gauss::Compute (OCCT 7.6, BRepGProp_Gauss.cxx) integrates a face as ∮ F(u, v) dv along
 // each pcurve, F the u-integral of |S_u × S_v| from the UV box's u min, split at the surface's

@@ -1,6 +1,6 @@
 #pragma once
 // Internal: a measurement copy of a face whose pcurves have knots where they cross the surface's
-// knot lines, so that OCCT's adaptive BRepGProp integrates it right (issue 3, docs/brep.md "Area
+// knot lines, so that OCCT's adaptive BRepGProp integrates it right (docs/brep.md, "Area
 // drift of a marked face"). BRepGProp_Gauss cuts the boundary integral only at a pcurve's own
 // knots; across a knot line of the surface the integrand has a kink that its error estimate can
 // miss (occt__trj3_s1-id-203: 1.4e-8 of the face at every eps).

@@ -1,8 +1,8 @@
-// Exact pcurve images (DESIGN rule 4). A pcurve c(t) = (X/W, Y/W) under (u, v) → (gu(u), gv(v))
+// Exact pcurve images, so that SameParameter still holds after a surface map. A pcurve c(t) = (X/W, Y/W) under (u, v) → (gu(u), gv(v))
 // with g(u) = s0 + α·(u − u0)/(1 + κ·(u − u0)) becomes, with PU = X − u0u·W, PV = Y − u0v·W,
 // Qu = W + κu·PU and Qv = W + κv·PV (all splines of degree q on the same knots):
 //   u' = s0u + αu·(PU·Qv)/(Qu·Qv),   v' = s0v + αv·(PV·Qu)/(Qu·Qv),
-// a rational B-spline of degree 2q on the same parameter t. (This is the brief's
+// a rational B-spline of degree 2q on the same parameter t. (The products
 // X' = (aX + bW)(c'Y + d'W), Y' = (a'Y + b'W)(cX + dW), W' = (cX + dW)(c'Y + d'W), written around
 // centres u0u, u0v on the curve so that coordinates far from 0 keep their digits.)
 //

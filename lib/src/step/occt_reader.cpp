@@ -76,7 +76,7 @@ FileInfo file_info(STEPControl_Reader& reader) {
   return info;
 }
 
-// One pass over the transfer process (rule 10): EntityFromShapeResult is O(N) per call.
+// One pass over the transfer process: EntityFromShapeResult is O(N) per call and misses located faces.
 void map_entities(STEPControl_Reader& reader, ReadModel& out) {
   Handle(StepData_StepModel) model = reader.StepModel();
   Handle(Transfer_TransientProcess) process = reader.WS()->TransferReader()->TransientProcess();

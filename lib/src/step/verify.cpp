@@ -95,8 +95,8 @@ void judge_same_face(const FacePrint& cover, const FacePrint& suspect, const std
 }
 
 /// How far a registration may move the cover's anchors and still be no motion: the net matching's
-/// tolerance (match.cpp's match_tolerance_rel).
-constexpr double no_motion_rel = 1e-5;
+/// tolerance.
+constexpr double no_motion_rel = brep::net_match_tolerance_rel;
 
 bool moves_the_model(const CoverRecord& record, const brep::Similarity& t) {
   const double size = record.model_size > 0 ? record.model_size : 1.0;
@@ -239,7 +239,7 @@ using Placement = std::array<double, 12>;
 
 /// How far two placements' entries may differ and be the same location: rotation entries of 1,
 /// translations as a fraction of the model size (a location re-read from 17-digit reals is
-/// exact to ~1e-15; the matcher's own tolerance is 1e-5).
+/// exact to ~1e-15, far inside the net matching tolerance).
 constexpr double same_place_rel = 1e-7;
 
 bool same_place(const Placement& a, const Placement& b, double size) {

@@ -77,7 +77,7 @@ extern "C" __attribute__((visibility("default"))) void knotmark_xde_write(knotma
     return;
   }
   // 17 significant digits with a decimal point, no zero suppression, no range format: the
-  // only float format that reads back exactly (notes §3.1).
+  // only float format that reads back exactly (SetDefault above 12 digits truncates exponents).
   Handle(StepSelect_FloatFormat) format = new StepSelect_FloatFormat();
   format->SetFormat("%#.17G");
   format->SetZeroSuppress(Standard_False);
