@@ -1,13 +1,13 @@
 // knotmark batch (MANIFEST.csv | DIR): marks many files, each in its own worker process
 // (OCCT 7.6's STEP translator is not thread-safe, DESIGN rule 8), resumably and shardably.
 #include <poll.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <boost/tokenizer.hpp>
-
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
@@ -20,8 +20,11 @@
 
 #include "cli.h"
 #include "knotmark/registry.h"
+#include "manifest.h"
 #include "options.h"
+#include "output_check.h"
 #include "payload.h"
+#include "terminal.h"
 
 namespace knotmark::app {
 namespace {
@@ -29,10 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-struct Job {
-  std::size_t row = 0;  ///< 1-based manifest row (or file index)
-  std::string input, output, message, recipient;
-};
+using Job = ManifestRow;  // paths resolved
 
 struct Outcome {
   int code = exit_internal;
@@ -47,40 +47,25 @@ struct BatchOptions {
   MarkFlags mark;
 };
 
-// Manifest rows: input,output,message,recipient (a header row naming them is skipped). Quoted
-// fields follow RFC 4180 as Boost's escaped_list_separator reads them.
-Result<std::vector<Job>> read_manifest(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) return fail(Errc::io_error, path.string() + ": cannot read the manifest");
-  std::vector<Job> jobs;
-  std::string line;
-  std::size_t row = 0;
-  const fs::path base = path.parent_path();
-  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).string(); };
-  while (std::getline(in, line)) {
-    ++row;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields;
-    try {
-      boost::tokenizer<boost::escaped_list_separator<char>> tokens(line);
-      fields.assign(tokens.begin(), tokens.end());
-    } catch (const boost::escaped_list_error& e) {
-      return fail(Errc::parse_error, path.string() + ": row " + std::to_string(row) + ": " + e.what());
-    }
-    if (row == 1 && !fields.empty() && fields[0] == "input") continue;
-    if (fields.size() < 3 || fields.size() > 4)
-      return fail(Errc::parse_error, path.string() + ": row " + std::to_string(row) +
-                                         ": want input,output,message[,recipient]");
-    jobs.push_back({row, resolve(fields[0]), resolve(fields[1]), fields[2], fields.size() > 3 ? fields[3] : ""});
+// Inputs are relative to the manifest's folder, outputs to the output folder when one is given.
+Result<std::vector<Job>> read_manifest(const fs::path& path, const std::string& output_dir) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (!in || !(text << in.rdbuf())) return fail(Errc::io_error, path.string() + ": cannot read the manifest");
+  auto rows = parse_manifest(text.str());
+  if (!rows) return fail(rows.error().code, path.string() + ": " + rows.error().message);
+  const fs::path base = path.parent_path(), output_base = output_dir.empty() ? base : fs::path(output_dir);
+  for (Job& job : *rows) {
+    job.input = (base / job.input).string();  // an absolute path replaces the base
+    job.output = (output_base / job.output).string();
   }
-  return jobs;
+  return rows;
 }
 
 Result<std::vector<Job>> jobs_for(const BatchOptions& o) {
   if (!fs::is_directory(o.source)) {
     if (!fs::exists(o.source)) return fail(Errc::io_error, o.source + ": no such manifest or folder");
-    return read_manifest(o.source);
+    return read_manifest(o.source, o.output_dir);
   }
   if (o.output_dir.empty() || o.message.empty())
     return fail(Errc::invalid_argument, "a folder needs --output-dir and --message");
@@ -109,19 +94,43 @@ Result<std::pair<std::size_t, std::size_t>> parse_shard(const std::string& shard
   return std::pair{index, count};
 }
 
-// Complete and verified: the output exists and the registry holds a mark with its hash, or
-// (without a registry) the output carries the expected message for this input.
+// Covers looked at when proving a row done: the registry ranks the covers that share primitives
+// with the output, and an input registered in many versions may not rank first.
+constexpr std::size_t resume_covers_tried = 16;
+
+// Done means proven: the output decodes under the key, from the cover of this row's input, to
+// this row's message; with a registry, the registry also holds a mark of that cover for this
+// message and this recipient whose output hash is the file's. A row whose message or recipient
+// changed, or whose output holds another copy, is marked again.
 bool already_done(const Job& job, const BatchOptions& o, const MarkOptions& options, const SecretKey& key) {
   if (!fs::exists(job.output)) return false;
-  if (!o.registry.empty()) {
-    auto registry = Registry::open(o.registry);
-    auto hash = file_hash(job.output);
-    return registry && hash && registry->has_output(*hash).value_or(false);
+  const std::vector<std::uint8_t> payload(job.message.begin(), job.message.end());
+  auto suspect = Suspect::read(job.output, SuspectUse::extract);
+  if (!suspect) return false;
+  auto carries_payload = [&](const Cover& cover) {
+    auto extraction = extract(*suspect, cover, key, options);
+    return extraction && extraction->decoded.payload == payload;
+  };
+  if (o.registry.empty()) {
+    auto cover = read_cover(job.input, options);
+    return cover && carries_payload(*cover);
   }
-  auto suspect = Suspect::read(job.output);
-  auto cover = suspect ? read_cover(job.input, options) : Result<Cover>(Unexpected(suspect.error()));
-  auto extraction = cover ? extract(*suspect, *cover, key, options) : Result<Extraction>(Unexpected(cover.error()));
-  return extraction && extraction->decoded.payload == std::vector<std::uint8_t>(job.message.begin(), job.message.end());
+  auto registry = Registry::open_existing(o.registry);
+  auto input_hash = file_hash(job.input), output_hash = file_hash(job.output);
+  if (!registry || !input_hash || !output_hash) return false;
+  auto matches = registry->find_covers(suspect->fingerprints(), resume_covers_tried);
+  if (!matches) return false;
+  for (const CoverMatch& match : *matches) {
+    auto entry = registry->cover(match.cover_id);
+    if (!entry || entry->source_hash != *input_hash) continue;
+    auto marks = registry->marks(match.cover_id, key_id(key));
+    const bool recorded = marks && std::any_of(marks->begin(), marks->end(), [&](const MarkEntry& m) {
+      return m.payload == payload && m.recipient == job.recipient && m.output_hash == *output_hash;
+    });
+    if (recorded && carries_payload({std::move(entry->record), entry->fingerprint, entry->source_name, entry->source_hash}))
+      return true;
+  }
+  return false;
 }
 
 // Runs in the worker process.
@@ -192,6 +201,39 @@ void draw_progress(std::size_t done, std::size_t total, std::size_t failed, Cloc
   std::fflush(stderr);
 }
 
+// The files no output may replace: the key, the registry and its journals, the manifest.
+std::vector<ProtectedFile> protected_files(const BatchOptions& o) {
+  std::vector<ProtectedFile> files{{o.mark.key_file, "the key file"}};
+  if (!o.registry.empty()) {
+    files.push_back({o.registry, "the registry"});
+    for (const char* journal : {"-wal", "-shm", "-journal"}) files.push_back({o.registry + journal, "the registry's journal"});
+  }
+  if (!fs::is_directory(o.source)) files.push_back({o.source, "the manifest"});
+  return files;
+}
+
+// Refused rows, each named, and the run stops before any file is written.
+int report_refusals(const std::vector<Refusal>& refusals, const BatchOptions& o) {
+  const std::string where = fs::is_directory(o.source) ? "" : o.source + ": ";
+  nlohmann::json rows = nlohmann::json::array();
+  for (const Refusal& r : refusals) {
+    std::cerr << "knotmark: " << visible(where + "row " + std::to_string(r.row) + ": " + r.why) << '\n';
+    rows.push_back({{"row", r.row}, {"message", r.why}});
+  }
+  const std::string message = std::to_string(refusals.size()) + (refusals.size() == 1 ? " row" : " rows") +
+                              " would replace a file that must stay; nothing was marked";
+  std::cerr << "knotmark: " << message << '\n';
+  if (o.mark.json) print_json({{"ok", false}, {"error", to_string(Errc::invalid_argument)}, {"message", message}, {"refused", rows}});
+  return exit_usage;
+}
+
+// A worker dies with the batch: the kernel kills it when the parent ends, and a parent that ended
+// before that was set up is caught by the worker's new parent id.
+void die_with_parent(pid_t parent) {
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(exit_internal);
+}
+
 int run_batch(const BatchOptions& o) {
   const bool json = o.mark.json || !::isatty(STDERR_FILENO);
   auto options = mark_options(o.mark);
@@ -202,6 +244,13 @@ int run_batch(const BatchOptions& o) {
   if (!shard) return report_error(shard.error(), o.mark.json);
   auto all = jobs_for(o);
   if (!all) return report_error(all.error(), o.mark.json);
+  // Every row of the manifest is checked, not only this shard's: shards write the same folder.
+  if (auto refusals = refused_outputs(*all, protected_files(o), o.output_dir); !refusals.empty())
+    return report_refusals(refusals, o);
+  // Created here, once: workers that all create a new registry at the same moment find it locked.
+  // The connection is closed before any fork (an SQLite connection must not cross one).
+  if (!o.registry.empty())
+    if (auto registry = Registry::open(o.registry); !registry) return report_error(registry.error(), o.mark.json);
   std::vector<Job> jobs;
   for (std::size_t i = 0; i < all->size(); ++i)
     if (i % shard->second == shard->first) jobs.push_back((*all)[i]);
@@ -233,10 +282,12 @@ int run_batch(const BatchOptions& o) {
       std::cout.flush();
       std::fflush(nullptr);
       int fds[2];
+      const pid_t parent = ::getpid();
       if (::pipe(fds) != 0) return report_error({Errc::internal, "cannot create a pipe"}, o.mark.json);
       const pid_t pid = ::fork();
       if (pid < 0) return report_error({Errc::internal, "cannot start a worker process"}, o.mark.json);
       if (pid == 0) {
+        die_with_parent(parent);
         ::close(fds[0]);
         if (one_core_each) ::setenv("KNOTMARK_THREADS", "1", 1);
         const std::string line = encode(run_job(jobs[order[next]], o, *options, *key)) + "\n";
@@ -285,8 +336,8 @@ int run_batch(const BatchOptions& o) {
     worst = std::max(worst, outcome.code);
     skipped += outcome.skipped;
     table << std::setw(6) << job.row << std::setw(8) << (outcome.code ? "FAILED" : outcome.skipped ? "skipped" : "ok")
-          << std::setw(9) << std::fixed << std::setprecision(2) << outcome.seconds << job.input << ": "
-          << outcome.message << '\n';
+          << std::setw(9) << std::fixed << std::setprecision(2) << outcome.seconds << visible(job.input) << ": "
+          << visible(outcome.message) << '\n';
   }
   table << results.size() << " files: " << results.size() - failed - skipped << " marked, " << skipped
         << " already done, " << failed << " failed\n";
@@ -303,7 +354,8 @@ void add_batch(CLI::App& app, Runner& run) {
   CLI::App* cmd = app.add_subcommand("batch", "Mark many files in parallel worker processes");
   cmd->add_option("source", o->source, "Manifest CSV (input,output,message[,recipient]) or a folder of STEP files")
       ->required();
-  cmd->add_option("--output-dir", o->output_dir, "Where marked files go (folder source)");
+  cmd->add_option("--output-dir", o->output_dir, "Where marked files go: a folder source's outputs, and a manifest's "
+                                                 "relative outputs; no output may lie outside it");
   cmd->add_option("--message", o->message, "Message for every file (folder source)");
   cmd->add_option("--recipient", o->recipient, "Recipient for every file (folder source)");
   cmd->add_option("--registry", o->registry, "Registry database to record covers and marks in");
@@ -311,7 +363,9 @@ void add_batch(CLI::App& app, Runner& run) {
   cmd->add_option("--shard", o->shard, "I/N: take every N-th file starting at the I-th (0-based), "
                                        "so that N machines split one manifest");
   add_mark_flags(*cmd, o->mark, true);
-  cmd->footer(std::string("Resumable: files whose output is complete and verified are skipped.\n"
+  cmd->footer(std::string("Resumable: a file is skipped when its output provably carries its row's message (and,\n"
+                          "with --registry, is recorded for its recipient). Refused before any work: two rows with\n"
+                          "one output, and outputs that are the key, the registry, the manifest or an input.\n"
                           "Exits with the highest exit code among the files (0 when all succeeded).\n") +
               exit_codes_help);
   cmd->callback([o, &run] { run = [o] { return run_batch(*o); }; });

@@ -2,6 +2,8 @@
 
 #include <iostream>
 
+#include "terminal.h"
+
 namespace knotmark::app {
 
 int exit_code(Errc code) noexcept {
@@ -20,7 +22,7 @@ int exit_code(Errc code) noexcept {
 }
 
 int report_error(const Error& error, bool json) {
-  std::cerr << "knotmark: " << error.message << '\n';
+  std::cerr << "knotmark: " << visible(error.message) << '\n';
   if (json) print_json({{"ok", false}, {"error", to_string(error.code)}, {"message", error.message}});
   return exit_code(error.code);
 }

@@ -7,6 +7,7 @@
 #include "knotmark/registry.h"
 #include "options.h"
 #include "payload.h"
+#include "terminal.h"
 
 namespace knotmark::app {
 
@@ -101,7 +102,7 @@ void add_embed(CLI::App& app, Runner& run) {
                     {"key_id", key_id(*key)},
                     {"registry_mark_id", mark_id}});
       } else {
-        std::cout << "marked " << o->in << " -> " << o->out << '\n'
+        std::cout << "marked " << visible(o->in) << " -> " << visible(o->out) << '\n'
                   << "  slots used        " << summary->slots << " (" << payload->size() << "-byte message)\n"
                   << "  redundancy        survives " << summary->robustness.erasures_survived
                   << " lost slots (" << int(redundancy * 100 + 0.5) << " %) or "
@@ -109,7 +110,7 @@ void add_embed(CLI::App& app, Runner& run) {
                   << (summary->slots_unmarked == 0 ? std::string()
                                                     : "  left unmarked     " + std::to_string(summary->slots_unmarked) +
                                                           " slots (read as erasures, counted above): " +
-                                                          join(summary->unmarked_reasons, "; ") + "\n")
+                                                          visible(join(summary->unmarked_reasons, "; ")) + "\n")
                   << "  max deviation     " << summary->check.max_deviation_rel << " of the model size\n"
                   << "  area, volume      drift " << summary->check.area_drift_rel << ", "
                   << summary->check.volume_drift_rel << "; B-rep "
@@ -119,7 +120,7 @@ void add_embed(CLI::App& app, Runner& run) {
                                                       std::to_string(summary->instances_appended) + " appended") << '\n'
                   << "  bytes             " << summary->bytes_in << " -> " << summary->bytes_out << '\n';
         if (o->verify_reread) std::cout << "  re-read check     passed\n";
-        if (registry) std::cout << "  registry          mark " << mark_id << " for '" << o->recipient << "'\n";
+        if (registry) std::cout << "  registry          mark " << mark_id << " for '" << visible(o->recipient) << "'\n";
       }
       return int(exit_ok);
     };

@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "find_mark.h"
 #include "payload.h"
+#include "terminal.h"
 
 namespace knotmark::app {
 
@@ -56,10 +57,10 @@ void add_extract(CLI::App& app, Runner& run) {
                     {"corrected", decoded.corrected},
                     {"evidence", evidence_json(*found->extraction)}});
       } else {
-        std::cout << message << '\n';
+        std::cout << visible(message) << '\n';
         std::cerr << "knotmark: " << decoded.slots.size() << " slots, " << decoded.erasures << " erased, "
                   << decoded.corrected << " corrected"
-                  << (found->mark && !found->mark->recipient.empty() ? ", recipient '" + found->mark->recipient + "'" : std::string()) << '\n';
+                  << (found->mark && !found->mark->recipient.empty() ? ", recipient '" + visible(found->mark->recipient) + "'" : std::string()) << '\n';
       }
       return int(exit_ok);
     };

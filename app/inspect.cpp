@@ -3,6 +3,7 @@
 
 #include "cli.h"
 #include "options.h"
+#include "terminal.h"
 
 namespace knotmark::app {
 
@@ -49,21 +50,21 @@ void add_inspect(CLI::App& app, Runner& run) {
                                   {"max_payload_any_redundancy", c.max_payload_any}}}});
         return int(exit_ok);
       }
-      std::cout << o->file << '\n'
-                << "  schema            " << info->schema << '\n'
-                << "  written by        " << info->originating_system
-                << (info->preprocessor.empty() ? "" : " / " + info->preprocessor) << '\n'
-                << "  length unit       " << info->length_unit << '\n'
+      std::cout << visible(o->file) << '\n'
+                << "  schema            " << visible(info->schema) << '\n'
+                << "  written by        " << visible(info->originating_system)
+                << (info->preprocessor.empty() ? "" : " / " + visible(info->preprocessor)) << '\n'
+                << "  length unit       " << visible(info->length_unit) << '\n'
                 << "  size              " << info->bytes << " bytes, " << info->instances << " instances\n"
                 << "  products          " << info->products << ", assembly usages " << info->assembly_usages << '\n'
                 << "  faces             " << info->faces << ':';
-      for (const auto& [kind, n] : info->faces_by_surface) std::cout << ' ' << kind << ' ' << n;
+      for (const auto& [kind, n] : info->faces_by_surface) std::cout << ' ' << visible(kind) << ' ' << n;
       std::cout << "\n  edges             " << info->edges << '\n'
                 << "  slots             " << info->surface_slots + info->curve_slots << " ("
                 << info->surface_slots << " surface directions, " << info->curve_slots << " curves)\n"
                 << "  skipped           ";
       if (info->skipped_by_reason.empty()) std::cout << "none";
-      for (const auto& [why, n] : info->skipped_by_reason) std::cout << why << ' ' << n << "; ";
+      for (const auto& [why, n] : info->skipped_by_reason) std::cout << visible(why) << ' ' << n << "; ";
       std::cout << "\n  capacity          ";
       if (c.max_payload == 0)
         std::cout << "none at this robustness (longest at any robustness: " << c.max_payload_any << " bytes)\n";

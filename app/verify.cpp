@@ -3,6 +3,7 @@
 
 #include "cli.h"
 #include "find_mark.h"
+#include "terminal.h"
 
 namespace knotmark::app {
 
@@ -75,7 +76,7 @@ void print_faces(const GeometryComparison& g) {
     if (f.cover_entity) std::cout << ", cover #" << f.cover_entity;
     if (f.suspect_entity) std::cout << ", suspect #" << f.suspect_entity;
     std::cout << ")";
-    if (!f.why.empty()) std::cout << ": " << f.why;
+    if (!f.why.empty()) std::cout << ": " << visible(f.why);
     std::cout << '\n';
   }
   if (problems > faces_listed) std::cout << "  ... and " << problems - faces_listed << " more\n";
@@ -142,8 +143,8 @@ void add_verify(CLI::App& app, Runner& run) {
         std::cout << "B-spline primitives: " << geometry->identical << " identical, " << geometry->reparameterized
                   << " reparameterized only, " << geometry->modified << " modified, " << geometry->missing
                   << " missing, " << geometry->added << " added\n";
-        if (!marked) std::cout << "mark: " << found->why_not.message << '\n';
-        std::cout << "verdict: " << verdict << '\n';
+        if (!marked) std::cout << "mark: " << visible(found->why_not.message) << '\n';
+        std::cout << "verdict: " << visible(verdict) << '\n';
       }
       return code;
     };
