@@ -16,10 +16,11 @@ fs::path resolved(const fs::path& path) {
   return ec ? fs::absolute(path, ec).lexically_normal() : out;
 }
 
-// One name for one file: device and inode when it exists, else its resolved path.
+// One name for one file: device and inode when it exists, else its resolved path. The resolved
+// path is the one asked: "new/../key" names the key once the batch creates "new".
 std::string identity(const fs::path& path) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+  if (::stat(resolved(path).c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
   return "path " + resolved(path).string();
 }
 
