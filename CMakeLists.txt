@@ -32,6 +32,10 @@ endif()
 if(KNOTMARK_BUILD_FUZZERS)
   add_subdirectory(tests/step/fuzz)
 endif()
+# The manifest fuzzer likewise.
+if(KNOTMARK_BUILD_FUZZERS)
+  add_subdirectory(tests/app/fuzz)
+endif()
 
 if(KNOTMARK_INSTALL)
   include(KnotmarkInstall)
