@@ -167,6 +167,17 @@ TEST_F(BatchSafety, ByteOrderMarkAndQuotedLineBreaksReadAsOneRowEach) {
   expect_same_shape(in_, dir_ / "a.step");
 }
 
+TEST_F(BatchSafety, WorkersShareANewRegistry) {
+  std::string rows;
+  for (int i = 0; i < 4; ++i) rows += "part.step,out" + std::to_string(i) + ".step,lot " + std::to_string(i) + ",r\n";
+  write_manifest(rows);
+  const Ran r = batch({"-j", "4"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const json& row : results(r).rows) EXPECT_TRUE(row["ok"].get<bool>()) << row.dump();
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(extracted(dir_ / ("out" + std::to_string(i) + ".step"))["message"], "lot " + std::to_string(i));
+  expect_same_shape(in_, dir_ / "out3.step");
+}
+
 std::vector<pid_t> children_of(pid_t parent) {
   std::vector<pid_t> out;
   for (const auto& entry : fs::directory_iterator("/proc")) {
