@@ -1,5 +1,5 @@
 // knotmark batch (MANIFEST.csv | DIR): marks many files, each in its own worker process
-// (OCCT 7.6's STEP translator is not thread-safe, DESIGN rule 8), resumably and shardably.
+// (OCCT 7.6's STEP translator is not thread-safe), resumably and shardably.
 #include <poll.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
