@@ -15,6 +15,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -124,11 +125,17 @@ bool already_done(const Job& job, const BatchOptions& o, const MarkOptions& opti
     auto entry = registry->cover(match.cover_id);
     if (!entry || entry->source_hash != *input_hash) continue;
     auto marks = registry->marks(match.cover_id, key_id(key));
-    const bool recorded = marks && std::any_of(marks->begin(), marks->end(), [&](const MarkEntry& m) {
+    if (!marks) continue;
+    const auto mark = std::find_if(marks->begin(), marks->end(), [&](const MarkEntry& m) {
       return m.payload == payload && m.recipient == job.recipient && m.output_hash == *output_hash;
     });
-    if (recorded && carries_payload({std::move(entry->record), entry->fingerprint, entry->source_name, entry->source_hash}))
-      return true;
+    if (mark == marks->end() ||
+        !carries_payload({std::move(entry->record), entry->fingerprint, entry->source_name, entry->source_hash}))
+      continue;
+    // A run killed between publishing and confirming left the mark pending: the copy is proven
+    // now. A confirmation that fails leaves it pending, which extraction reads all the same.
+    if (mark->pending) static_cast<void>(registry->confirm_mark(mark->id));
+    return true;
   }
   return false;
 }
@@ -153,17 +160,15 @@ Outcome run_job(const Job& job, const BatchOptions& o, const MarkOptions& option
     std::error_code ec;
     fs::create_directories(dir, ec);
   }
-  auto summary = embed_file(job.input, job.output, payload, key, options);
-  if (!summary) return finish(exit_code(summary.error().code), summary.error().message);
+  std::optional<Registry> registry;
   if (!o.registry.empty()) {
-    auto registry = Registry::open(o.registry);
-    if (!registry) return finish(exit_code(registry.error().code), registry.error().message);
-    const Cover& c = summary->cover;
-    auto cover_id = registry->add_cover(c.fingerprint, c.source_name, c.source_hash, c.record);
-    if (!cover_id) return finish(exit_code(cover_id.error().code), cover_id.error().message);
-    auto mark = registry->add_mark({0, *cover_id, key_id(key), job.recipient, payload, job.output, summary->output_hash, {}});
-    if (!mark) return finish(exit_code(mark.error().code), mark.error().message);
+    auto opened = Registry::open(o.registry);
+    if (!opened) return finish(exit_code(opened.error().code), opened.error().message);
+    registry.emplace(std::move(*opened));
   }
+  auto summary = registry ? embed_file(job.input, job.output, payload, key, *registry, job.recipient, options)
+                          : embed_file(job.input, job.output, payload, key, options);
+  if (!summary) return finish(exit_code(summary.error().code), summary.error().message);
   std::ostringstream text;
   text << summary->slots << " slots, max deviation " << summary->check.max_deviation_rel;
   if (summary->slots_unmarked > 0) text << ", " << summary->slots_unmarked << " left unmarked (faces failing when marked)";
@@ -201,14 +206,13 @@ void draw_progress(std::size_t done, std::size_t total, std::size_t failed, Cloc
   std::fflush(stderr);
 }
 
-// The files no output may replace: the key, the registry and its journals, the manifest.
-std::vector<ProtectedFile> protected_files(const BatchOptions& o) {
-  std::vector<ProtectedFile> files{{o.mark.key_file, "the key file"}};
-  if (!o.registry.empty()) {
-    files.push_back({o.registry, "the registry"});
-    for (const char* journal : {"-wal", "-shm", "-journal"}) files.push_back({o.registry + journal, "the registry's journal"});
-  }
-  if (!fs::is_directory(o.source)) files.push_back({o.source, "the manifest"});
+// What no output of the batch may replace: the files every embed is told of (key, manifest), and
+// the registry with its journals (which the registry's embed_file protects on its own).
+std::vector<ProtectedFile> kept_files(const BatchOptions& o, const MarkOptions& options) {
+  std::vector<ProtectedFile> files = options.protected_files;
+  if (!o.registry.empty())
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+      files.push_back({o.registry + suffix, *suffix ? "registry's journal" : "registry"});
   return files;
 }
 
@@ -238,6 +242,8 @@ int run_batch(const BatchOptions& o) {
   const bool json = o.mark.json || !::isatty(STDERR_FILENO);
   auto options = mark_options(o.mark);
   if (!options) return report_error(options.error(), o.mark.json);
+  options->protected_files.push_back({o.mark.key_file, "key file"});
+  if (fs::is_regular_file(o.source)) options->protected_files.push_back({o.source, "manifest"});
   auto key = load_key(o.mark);
   if (!key) return report_error(key.error(), o.mark.json);
   auto shard = parse_shard(o.shard);
@@ -245,7 +251,7 @@ int run_batch(const BatchOptions& o) {
   auto all = jobs_for(o);
   if (!all) return report_error(all.error(), o.mark.json);
   // Every row of the manifest is checked, not only this shard's: shards write the same folder.
-  if (auto refusals = refused_outputs(*all, protected_files(o), o.output_dir); !refusals.empty())
+  if (auto refusals = refused_outputs(*all, kept_files(o, *options), o.output_dir); !refusals.empty())
     return report_refusals(refusals, o);
   // Created here, once: workers that all create a new registry at the same moment find it locked.
   // The connection is closed before any fork (an SQLite connection must not cross one).

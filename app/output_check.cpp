@@ -34,7 +34,7 @@ bool inside(const fs::path& path, const fs::path& folder) {
 std::vector<Refusal> refused_outputs(const std::vector<ManifestRow>& rows, const std::vector<ProtectedFile>& files,
                                      const fs::path& output_dir) {
   std::map<std::string, std::string> taken;  // identity -> what the file is
-  for (const ProtectedFile& f : files) taken.emplace(identity(f.path), f.what);
+  for (const ProtectedFile& f : files) taken.emplace(identity(f.path), "the " + f.what);
   for (const ManifestRow& r : rows) taken.emplace(identity(r.input), "the input of row " + std::to_string(r.row));
   std::vector<Refusal> refusals;
   for (const ManifestRow& r : rows) {

@@ -5,15 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "knotmark/knotmark.h"
 #include "manifest.h"
 
 namespace knotmark::app {
-
-/// A file that no output may replace, and what to call it ("the key file").
-struct ProtectedFile {
-  std::filesystem::path path;
-  std::string what;
-};
 
 struct Refusal {
   std::size_t row = 0;
