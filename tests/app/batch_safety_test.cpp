@@ -2,6 +2,7 @@
 // registry, the manifest or an input are refused before any work; a resumed row is skipped only
 // when its output provably carries that row's mark; workers die with their parent.
 #include <gtest/gtest.h>
+#include <SQLiteCpp/SQLiteCpp.h>
 #include <nlohmann/json.hpp>
 #include <signal.h>
 #include <sys/wait.h>
@@ -151,6 +152,20 @@ TEST_F(BatchSafety, ResumeSkipsOnlyARowWhoseOutputCarriesItsMessageAndRecipient)
   EXPECT_EQ(run("part.step,a.step,lot 3,carol\npart.step,b.step,lot 2,bob\n"), (std::vector<bool>{false, true}));
   EXPECT_EQ(extracted(a)["message"], "lot 3");
   expect_same_shape(in_, a);
+}
+
+TEST_F(BatchSafety, AResumeConfirmsAPendingMarkWhoseCopyItProves) {
+  write_manifest("part.step,a.step,lot 1,alice\n");
+  ASSERT_EQ(batch().code, 0);
+  // As a run killed between publishing the copy and confirming its mark leaves it.
+  SQLite::Database(db_.string(), SQLite::OPEN_READWRITE).exec("UPDATE marks SET state = 'pending'");
+  const Ran r = batch();
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(results(r).rows.size(), 1u);
+  EXPECT_TRUE(results(r).rows[0]["skipped"].get<bool>());
+  SQLite::Database registry(db_.string(), SQLite::OPEN_READONLY);
+  EXPECT_EQ(registry.execAndGet("SELECT group_concat(state) FROM marks").getString(), "issued");
+  expect_same_shape(in_, dir_ / "a.step");
 }
 
 TEST_F(BatchSafety, ByteOrderMarkAndQuotedLineBreaksReadAsOneRowEach) {
