@@ -3,6 +3,7 @@
 
 #include "cli.h"
 #include "knotmark/key.h"
+#include "terminal.h"
 
 namespace knotmark::app {
 
@@ -26,7 +27,7 @@ void add_keygen(CLI::App& app, Runner& run) {
       if (options->json)
         print_json({{"ok", true}, {"key_file", options->out}, {"key_id", key_id(key)}});
       else
-        std::cout << "wrote " << options->out << " (key id " << key_id(key) << ")\n";
+        std::cout << "wrote " << visible(options->out) << " (key id " << key_id(key) << ")\n";
       return int(exit_ok);
     };
   });

@@ -75,6 +75,10 @@ TEST(Terminal, EveryCommandEscapesRecipientsNamesAndHeaders) {
   EXPECT_EQ(missing.code, 2);
   expect_inert(missing.out + missing.err, "an error message");
 
+  const Ran keygen = knotmark({"keygen", "-o", (dir / ("key" + hostile)).string()});
+  EXPECT_EQ(keygen.code, 0) << keygen.err;
+  expect_inert(keygen.out + keygen.err, "keygen");
+
   const fs::path manifest = dir / "m.csv";
   std::ofstream(manifest) << '"' << in.string() << "\",\"" << (dir / "batch.step").string() << "\",m,x\n";
   const Ran batch = knotmark({"batch", manifest.string(), "--key", key, "--accept-low-redundancy"});
