@@ -13,6 +13,7 @@ include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(KnotmarkWarnings)
 include(KnotmarkOcct)
+include(KnotmarkHeaderOnly)
 
 option(KNOTMARK_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(KNOTMARK_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
@@ -31,6 +32,10 @@ endif()
 # The STEP text fuzzer builds on its own (clang only), with or without the test suite.
 if(KNOTMARK_BUILD_FUZZERS)
   add_subdirectory(tests/step/fuzz)
+endif()
+# The manifest fuzzer likewise.
+if(KNOTMARK_BUILD_FUZZERS)
+  add_subdirectory(tests/app/fuzz)
 endif()
 
 if(KNOTMARK_INSTALL)

@@ -164,7 +164,7 @@ void add_structures(SQLite::Database& db, std::int64_t cover_id, const CoverReco
 }  // namespace
 
 struct Registry::Impl {
-  Impl(const std::filesystem::path& path, int flags) : path(path), db(path.string(), flags, busy_timeout_ms) {}
+  Impl(const std::filesystem::path& file, int flags) : path(file), db(file.string(), flags, busy_timeout_ms) {}
   std::filesystem::path path;
   SQLite::Database db;
 };

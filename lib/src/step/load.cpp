@@ -8,6 +8,7 @@
 
 #include "brep/occt_guard.h"
 #include "brep/record_extras.h"
+#include "step/input_check.h"
 
 namespace knotmark {
 namespace step {
@@ -65,12 +66,10 @@ Result<void> restore_text(Loaded& l, const fs::path& path) {
 }
 
 Result<Loaded> load(const fs::path& path, const OffsetCode& code, bool xde) {
-  auto bytes = read_bytes(path);
-  if (!bytes) return Unexpected(bytes.error());
-  std::string hash = hex_hash(*bytes);
-  auto file = scan(std::move(*bytes));
-  if (!file) return fail(file.error().code, path.string() + ": " + file.error().message);
-  auto read = read_step(path, xde);
+  auto file = scan_input(path, InputUse::cover);
+  if (!file) return Unexpected(file.error());
+  std::string hash = hex_hash(file->bytes());
+  auto read = read_checked_step(path, xde);
   if (!read) return Unexpected(read.error());
   return occt::guarded("surveying the model", [&]() -> Result<Loaded> {
     auto model = brep::discover(read->shape, code);

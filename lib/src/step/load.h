@@ -13,6 +13,7 @@
 #include "step/mark_text.h"
 #include "step/occt_reader.h"
 #include "step/part21.h"
+#include "step/references.h"
 
 namespace knotmark::step {
 
