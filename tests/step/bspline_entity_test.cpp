@@ -16,6 +16,7 @@ namespace knotmark::step {
 namespace {
 
 using test::make_file;
+using test::scanned;
 
 const std::string simple_surface =
     "#10 = B_SPLINE_SURFACE_WITH_KNOTS('face 1',2,1,(\n  (#1,#2),\n  (#3,#4),\n  (#5,#6)),\n"
@@ -44,15 +45,6 @@ std::string all_entities() {
   for (int i = 1; i <= 6; ++i) points += "#" + std::to_string(i) + "=CARTESIAN_POINT('',(" + std::to_string(i) + ".,0.,0.));\n";
   return points + simple_surface + "\n" + rational_surface + "\n" + simple_curve + "\n" + rational_curve + "\n" +
          complex_nonrational_curve + "\n" + pcurve_data;
-}
-
-Part21File scanned(const std::string& text) {
-  auto f = scan(text);
-  if (!f) {
-    ADD_FAILURE() << f.error().message;
-    std::abort();
-  }
-  return std::move(*f);
 }
 
 /// New text is wrapped at 72 columns; compare values without the line breaks.

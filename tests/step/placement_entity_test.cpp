@@ -15,6 +15,7 @@ namespace knotmark::step {
 namespace {
 
 using test::make_file;
+using test::scanned;
 
 // A plane with a placement of its own, a cylinder sharing its placement with a circle, a cone
 // (semi-angle in degrees), a sphere with an omitted ref, a line, and two things that are no view.
@@ -29,15 +30,6 @@ const std::string data =
     "#40=CARTESIAN_POINT('',(1.,1.,1.));\n#41=DIRECTION('',(1.,0.,0.));\n#42=VECTOR('',#41,10.);\n#43=LINE('',#40,#42);\n"
     "#50=CARTESIAN_POINT('',(0.,0.));\n#51=AXIS2_PLACEMENT_2D('',#50,$);\n#52=CIRCLE('',#51,1.);\n"
     "#60=( GEOMETRIC_REPRESENTATION_ITEM() PLANE(#31) REPRESENTATION_ITEM('') SURFACE() );";
-
-Part21File scanned(const std::string& text) {
-  auto f = scan(text);
-  if (!f) {
-    ADD_FAILURE() << f.error().message;
-    std::abort();
-  }
-  return std::move(*f);
-}
 
 /// The file after `edit`, proven to be a splice of `file`.
 Part21File spliced(const Part21File& file, SpliceWriter& writer, const PlacementEdit& edit) {

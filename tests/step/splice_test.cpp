@@ -10,15 +10,7 @@ namespace knotmark::step {
 namespace {
 
 using test::make_file;
-
-Part21File scanned(const std::string& text) {
-  auto f = scan(text);
-  if (!f) {
-    ADD_FAILURE() << f.error().message;
-    std::abort();
-  }
-  return std::move(*f);
-}
+using test::scanned;
 
 const std::string data =
     "#1 = CARTESIAN_POINT('',(0.,0.,0.));\n/* keep me */\n#2=CARTESIAN_POINT('',(1.,0.,0.));\n"

@@ -1,12 +1,27 @@
 #pragma once
 // Helpers shared by the step text tests: small Part 21 files built in code, and the corpus.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "step/part21.h"
+
 namespace knotmark::step::test {
+
+/// The scan of a text the test itself wrote; a scan error fails and ends the test binary.
+inline Part21File scanned(const std::string& text) {
+  auto f = scan(text);
+  if (!f) {
+    ADD_FAILURE() << f.error().message;
+    std::abort();
+  }
+  return std::move(*f);
+}
 
 /// A complete Part 21 file around `data` (the instances of one DATA section).
 inline std::string make_file(const std::string& data, const std::string& newline = "\n") {

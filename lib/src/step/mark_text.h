@@ -2,7 +2,7 @@
 // The text side of a splice mark: which B-spline entities of a file can carry a mark without
 // touching anything but their own values and their pcurves, and the rewritten instances for a
 // set of maps. Values are computed from each entity's own data in the file, with the same maps
-// as the in-memory mark (DESIGN rule 1: OCCT may lay out a surface differently in memory).
+// as the in-memory mark (OCCT may lay out a surface differently in memory: docs/brep.md).
 // No OCCT header.
 
 #include <cstdint>

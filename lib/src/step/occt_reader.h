@@ -1,7 +1,7 @@
 #pragma once
 // Reads a STEP file with OCCT into a shape, and keeps the link from every face and edge to the
-// STEP entity that holds its geometry (DESIGN rule 10), so that the splice writer can rewrite
-// exactly those instances.
+// STEP entity that holds its geometry (one pass over the reader's transfer map), so that the
+// splice writer can rewrite exactly those instances.
 
 #include <NCollection_DataMap.hxx>
 #include <Standard_Transient.hxx>
@@ -43,8 +43,10 @@ struct ReadModel {
   Handle(Standard_Transient) document;
 };
 
-/// Calls STEPControl_Controller::Init once and silences OCCT's console messages (DESIGN rule 7).
-/// Not thread-safe, like OCCT 7.6's translator itself (rule 8): call from one thread.
+/// Calls STEPControl_Controller::Init once and silences OCCT's console messages
+/// (settings made before Init are silently ignored).
+/// Not thread-safe, like OCCT 7.6's translator itself (its unit factors and parser are
+/// process-wide): call from one thread.
 Result<void> init_occt();
 
 /// What a read fills besides the shape and `info.roots`: `full` also the rest of `info` and the
@@ -68,7 +70,8 @@ Result<ReadModel> read_checked_step(const std::filesystem::path& path, bool xde 
 /// reads back its splice of a checked cover). Errors as read_step.
 Result<ReadModel> read_step_text(std::string_view text, const std::string& name);
 
-/// Writes `model.document` through XDE with 17-digit reals (DESIGN rule 6) and returns the bytes.
+/// Writes `model.document` through XDE with 17-digit reals (so that every real reads
+/// back bit-exactly; OCCT's default writes 12) and returns the bytes.
 /// Errors: internal.
 Result<std::string> write_document(const ReadModel& model, const std::filesystem::path& scratch);
 

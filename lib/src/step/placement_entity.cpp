@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "step/bspline_entity.h"
 #include "step/references.h"
