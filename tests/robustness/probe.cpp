@@ -11,6 +11,7 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Vertex.hxx>
 
+#include "brep/compare_nets.h"
 #include "brep/face_print.h"
 #include "brep/model.h"
 #include "knotmark/knotmark.h"
@@ -143,7 +144,7 @@ int vmatch(const char* a, const char* b) {
   auto cover = read_cover(a);
   auto suspect = step::read_step(b);
   if (!cover || !suspect) return 2;
-  const CoverRecord all = with_unmarked_nets(cover->record);
+  const CoverRecord all = brep::with_unmarked_nets(cover->record);
   const brep::StegoNets nets = brep::all_nets(suspect->shape);
   const auto m = brep::match(all, nets);
   std::vector<int> owner(nets.anchors.size(), -1);

@@ -174,6 +174,10 @@ std::vector<std::optional<Match>> match(const CoverRecord& record, const StegoNe
                                         std::optional<Similarity>* registration = nullptr,
                                         std::vector<InstancePair>* instances = nullptr);
 
+/// At most this many of match's equally good registrations of a moved symmetric suspect are tried
+/// (each is one more MAC check: the chance of a false mark stays ~8·2^-64).
+inline constexpr std::size_t max_registration_choices = 8;
+
 }  // namespace knotmark::brep
 
 namespace knotmark::brep {

@@ -13,7 +13,8 @@ target_sources(knotmark_knotmark PRIVATE ${KNOTMARK_STEP_TEXT_SOURCES})
 
 # The OCCT side: reading STEP into shapes, and the file-level pipeline that marks both, by stage
 # (docs/pipeline.md): load, which primitives are spliceable, inspect, one marking attempt, the
-# embed loop and its publication, the suspect and extraction, verify's geometry comparison.
+# embed loop and its publication, the suspect and extraction, and verify's STEP side (its slots
+# and face entity ids; the comparison itself is in brep).
 target_sources(knotmark_knotmark PRIVATE
   occt_reader.cpp
   mark_text.cpp

@@ -88,7 +88,7 @@ Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const Sec
   std::size_t choices = 1;
   Result<Extraction> first = fail(Errc::no_valid_mark, "no reading");
   // A moved symmetric part pairs its nets in several equally good ways; the MAC picks the right one.
-  for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
+  for (std::size_t choice = 0; choice < std::min(choices, brep::max_registration_choices); ++choice) {
     auto evidence = read_slots_under(suspect, cover, options, choice, choices);
     if (!evidence) return Unexpected(evidence.error());
     std::vector<std::optional<std::uint32_t>> symbols;

@@ -21,12 +21,4 @@ struct SuspectAccess {
 /// `options` with the codec's symbol size taken from the offset code: one knob for the bits per slot.
 MarkOptions normalised(MarkOptions options);
 
-/// At most this many equally good registrations of a moved symmetric suspect are tried (each is
-/// one more MAC check: the chance of a false mark stays ~8·2^-64).
-inline constexpr std::size_t max_registration_choices = 8;
-
-/// `record` with its unmarked nets (record format 3) appended as primitives without slots, so
-/// that verify's matcher pairs them like the slotted ones (verify.cpp).
-CoverRecord with_unmarked_nets(const CoverRecord& record);
-
 }  // namespace knotmark
