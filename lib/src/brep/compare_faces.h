@@ -21,9 +21,9 @@ namespace knotmark::brep {
 /// file does without reading it.
 using FaceEntity = std::function<std::uint64_t(const TopoDS_Face&)>;
 
-/// The suspect's faces against `record.faces` (set), counted and listed in `out`; `to_cover`
-/// undoes a moved suspect's registration, `frames` compares an assembly instance by instance.
-/// Throws Standard_Failure (callers are guarded).
+/// The suspect's faces against `record.faces` (set), counted and listed in `out`, a face with slots
+/// judged by its primitive's entry in `primitives`; `to_cover` undoes a moved suspect's
+/// registration, `frames` compares an assembly per instance. Throws Standard_Failure.
 void compare_faces(const TopoDS_Shape& suspect, const FaceEntity& entity_of, const CoverRecord& record,
                    const std::vector<PrimitiveVerdict>& primitives, const std::optional<brep::Similarity>& to_cover,
                    const InstanceFrames* frames, GeometryComparison& out);
