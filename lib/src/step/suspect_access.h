@@ -2,8 +2,6 @@
 // Internal to the file-level API (step/suspect.cpp, step/verify.cpp): what its parts see of a
 // Suspect, and the option rules that embedding, extraction and verification share.
 
-#include <cstddef>
-
 #include <TopoDS_Shape.hxx>
 
 #include "knotmark/knotmark.h"
