@@ -355,8 +355,8 @@ Result<Capacity> capacity(std::size_t slots, const CodecParams& params) {
   if (c.codeword_bytes < frame_size(1, mac_bytes)) return c;
   c.max_payload_any = std::min(max_payload_bytes, c.codeword_bytes - frame_size(0, mac_bytes));
   const DamageTable damage(slots, bits);
-  const auto at = [&](std::size_t length) {
-    return damage.robustness(Layout(c.codeword_bytes, frame_size(length, mac_bytes)));
+  const auto at = [&, mac = mac_bytes](std::size_t length) {  // clang 14 cannot capture a binding
+    return damage.robustness(Layout(c.codeword_bytes, frame_size(length, mac)));
   };
   const auto allowed = [&](const Robustness& r) {
     return params.accept_low_redundancy || r.random_erasures_survived >= c.erasures_required;
