@@ -50,6 +50,9 @@ struct BatchOptions {
 
 // Inputs are relative to the manifest's folder, outputs to the output folder when one is given.
 Result<std::vector<Job>> read_manifest(const fs::path& path, const std::string& output_dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))  // a FIFO would block the read forever
+    return fail(Errc::io_error, path.string() + ": the manifest is not a regular file");
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   if (!in || !(text << in.rdbuf())) return fail(Errc::io_error, path.string() + ": cannot read the manifest");

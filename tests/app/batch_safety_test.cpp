@@ -5,6 +5,7 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <nlohmann/json.hpp>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -241,6 +242,17 @@ TEST_F(BatchSafety, WorkersDieWithTheirParent) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   for (pid_t w : workers) EXPECT_FALSE(alive(w)) << "worker " << w << " outlived its parent";
   ::kill(-pid, SIGKILL);  // whatever is left of the group
+}
+
+TEST_F(BatchSafety, AManifestThatIsAFifoIsRefusedWithoutBlocking) {
+  // Given a FIFO nobody writes to, named as the manifest
+  fs::remove(manifest_);
+  ASSERT_EQ(::mkfifo(manifest_.c_str(), 0600), 0);
+  // When batch is run on it, Then it refuses at once and writes nothing
+  const Ran r = batch();
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(db_));
 }
 
 }  // namespace
