@@ -7,7 +7,6 @@
 #include <fstream>
 #include <thread>
 
-#include "corpus_known_defects.h"
 #include "knotmark/registry.h"
 #include "run.h"
 
@@ -82,9 +81,8 @@ TEST(Batch, CorpusWithOneCorruptFileFailsAlone) {
   const fs::path db = dir / "r.db";
   const Ran r = knotmark({"batch", manifest.string(), "-j", "2", "--key", key, "--registry", db.string(),
                           "--accept-low-redundancy", "--json"});
-  // Only the corrupt file may fail, and a known-defect file that embed refuses rather than
-  // publish (exit 6, tests/corpus_known_defects.h).
-  std::size_t ok = 0, failed = 0, refused = 0;
+  // Only the corrupt file may fail.
+  std::size_t ok = 0, failed = 0;
   for (const json& line : json_lines(r.out)) {
     if (line.contains("summary")) continue;
     if (line["ok"].get<bool>()) {
@@ -95,20 +93,17 @@ TEST(Batch, CorpusWithOneCorruptFileFailsAlone) {
     if (input == corrupt.string()) {
       ++failed;
       EXPECT_EQ(line["exit_code"].get<int>(), 2) << line.dump();
-    } else if (corpus::known_defect(fs::path(input).filename().string()) && line["exit_code"].get<int>() == 6) {
-      ++refused;
     } else {
       ADD_FAILURE() << "a good file failed: " << line.dump();
     }
   }
-  EXPECT_EQ(r.code, refused ? 6 : 2) << r.err;  // the worst file's exit code
+  EXPECT_EQ(r.code, 2) << r.err;  // the worst file's exit code
   EXPECT_EQ(failed, 1u);
-  EXPECT_EQ(ok + refused, inputs.size());
+  EXPECT_EQ(ok, inputs.size());
   EXPECT_FALSE(fs::exists(dir / "out-corrupt.step"));
   EXPECT_EQ(marks_in(db, id), ok);
   for (std::size_t i = 0; i < inputs.size(); i += 7) {  // a few outputs carry their message
     const fs::path output = dir / ("out-" + std::to_string(i) + ".step");
-    if (!fs::exists(output)) continue;  // refused above
     const Ran x = knotmark({"extract", output.string(), "--registry", db.string(), "--key", key, "--json"});
     ASSERT_EQ(x.code, 0) << inputs[i] << ": " << x.err;
     EXPECT_EQ(json::parse(x.out)["recipient"], "recipient " + std::to_string(i));

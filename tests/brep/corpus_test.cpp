@@ -3,7 +3,6 @@
 // so `ctest -R brep -j2` runs files in parallel and a failure names its file. Each test prints its
 // row of the docs/brep.md corpus table; set KNOTMARK_BREP_TABLE=<path> to append the row to a file
 // (one write per row, O_APPEND: safe from parallel test processes).
-#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,7 +15,6 @@
 #include <sstream>
 
 #include "brep_cycle.h"
-#include "corpus_known_defects.h"
 #include "knotmark/brep.h"
 #include "step_io.h"
 
@@ -109,36 +107,15 @@ TEST_P(File, Marks) {
     emit_row(row.str() + "capacity 0 | | | | | |\n");
     GTEST_SKIP() << file << ": capacity 0";
   }
-  // The cycle's failures are collected first: on a known-defect file (tests/corpus_known_defects.h)
-  // they become a skip that names the cause, on any other file they are reported as they were.
-  ::testing::TestPartResultArray failures;
-  CycleResult r;
-  {
-    ::testing::ScopedFakeTestPartResultReporter collect(
-        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
-    r = run_cycle(shape, "corpus", seed_base + 1 + std::uint32_t(cf.index), false);
-    // Area and volume as the embed accepts them: within 1e-10, or within twice the
-    // noise the integrator shows on the same faces (docs/pipeline.md). check_mark's adaptive
-    // figure needs no noise on knot-line crossings (pcurves refined there,
-    // occt__trj3_s1-id-203); four files still do, on faces where BRepGProp is off on both sides
-    // without any crossing (docs/brep.md, "Area drift of a marked face").
-    auto within = [](double drift, double noise) { return drift <= property_drift_bound || drift <= 2 * noise; };
-    EXPECT_TRUE(within(r.check.area_drift_rel, r.check.area_noise_rel)) << "area drift: " << r.check.summary();
-    EXPECT_TRUE(within(r.check.volume_drift_rel, r.check.volume_noise_rel)) << "volume drift: " << r.check.summary();
-  }
-  std::string failed;
-  for (int i = 0; i < failures.size(); ++i)
-    if (failures.GetTestPartResult(i).failed()) failed += std::string("\n  ") + failures.GetTestPartResult(i).message();
-  if (!failed.empty()) {
-    if (const std::string* cause = knotmark::corpus::known_defect(file)) {
-      emit_row(row.str() + "known defect: " + *cause + " | | | | | |\n");
-      GTEST_SKIP() << "known defect: " << *cause << failed;
-    }
-    for (int i = 0; i < failures.size(); ++i) {
-      const ::testing::TestPartResult& f = failures.GetTestPartResult(i);
-      if (f.failed()) ADD_FAILURE_AT(f.file_name() ? f.file_name() : __FILE__, f.line_number()) << f.message();
-    }
-  }
+  const CycleResult r = run_cycle(shape, "corpus", seed_base + 1 + std::uint32_t(cf.index), false);
+  // Area and volume as the embed accepts them: within 1e-10, or within twice the
+  // noise the integrator shows on the same faces (docs/pipeline.md). check_mark's adaptive
+  // figure needs no noise on knot-line crossings (pcurves refined there,
+  // occt__trj3_s1-id-203); four files still do, on faces where BRepGProp is off on both sides
+  // without any crossing (docs/brep.md, "Area drift of a marked face").
+  auto within = [](double drift, double noise) { return drift <= property_drift_bound || drift <= 2 * noise; };
+  EXPECT_TRUE(within(r.check.area_drift_rel, r.check.area_noise_rel)) << "area drift: " << r.check.summary();
+  EXPECT_TRUE(within(r.check.volume_drift_rel, r.check.volume_noise_rel)) << "volume drift: " << r.check.summary();
   const bool ok = r.check.geometry_passed() && r.reread_ok &&
                   r.erasures_memory + r.errors_memory + r.erasures_reread + r.errors_reread == 0;
   const double dev = std::max(r.check.max_eval_deviation_rel, r.check.max_projection_deviation_rel);

@@ -22,7 +22,6 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 
-#include "corpus_known_defects.h"
 #include "knotmark/brep.h"
 #include "knotmark/knotmark.h"
 #include "step/occt_reader.h"
@@ -138,8 +137,7 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
   std::vector<std::uint8_t> payload(std::min<std::size_t>(room, 16));
   for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::uint8_t>(0x41 + i * 7);
 
-  // Every check adds to `problems`; a listed known defect turns them into a skip (see
-  // tests/corpus_known_defects.h), any other file fails on each of them.
+  // Every check adds to `problems`; the test fails on each of them.
   std::vector<std::string> problems;
   auto require = [&](bool ok, const std::string& what) {
     if (!ok) problems.push_back(what);
@@ -216,10 +214,6 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
                 " left unmarked) and " + std::to_string(extraction->decoded.corrected) + " corrected slots");
   }();
 
-  if (problems.empty()) return;
-  std::string all;
-  for (const std::string& p : problems) all += "\n  " + p;
-  if (const std::string* cause = knotmark::corpus::known_defect(GetParam())) GTEST_SKIP() << "known defect: " << *cause << all;
   for (const std::string& p : problems) ADD_FAILURE() << p;
 }
 
