@@ -17,6 +17,7 @@ function(knotmark_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${arg_PREFIX}")
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(math)
 add_subdirectory(codec)
 add_subdirectory(brep)

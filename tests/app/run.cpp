@@ -69,17 +69,6 @@ void kill_group(int pid) {
   ::waitpid(pid, &status, 0);
 }
 
-TempDir::TempDir() {
-  std::random_device rd;
-  path_ = fs::temp_directory_path() / ("knotmark-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
-  fs::create_directories(path_);
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  fs::remove_all(path_, ec);
-}
-
 const fs::path& sample_model() {
   static TempDir dir;
   static const fs::path path = [] {

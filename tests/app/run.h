@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "support/temp_dir.h"
+
 namespace knotmark::testing {
 
 struct Ran {
@@ -22,17 +24,7 @@ int spawn_knotmark(const std::vector<std::string>& args);
 /// Kills a spawned process group with SIGKILL and reaps its leader.
 void kill_group(int pid);
 
-/// A fresh folder under the system temp dir, removed with the object.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  const std::filesystem::path& path() const noexcept { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
+using test_support::TempDir;
 
 /// The generated sample model (written once per test binary into the temp dir).
 const std::filesystem::path& sample_model();

@@ -13,7 +13,8 @@
 #include <random>
 #include <vector>
 
-#include "step_io.h"
+#include "support/step_io.h"
+#include "support/temp_dir.h"
 
 namespace knotmark::test {
 
@@ -95,11 +96,10 @@ CycleResult run_cycle(const TopoDS_Shape& input, const std::string& name, std::u
   EXPECT_TRUE(memory) << (memory ? "" : memory.error().message);
   if (memory) compare(*memory, symbols, out.erasures_memory, out.errors_memory, "in memory");
 
-  const auto path = (std::filesystem::temp_directory_path() /
-                     ("knotmark_brep_" + name + "_" + std::to_string(seed) + ".step")).string();
-  EXPECT_TRUE(write_step_exact(shape, path)) << path;
-  const TopoDS_Shape reread = read_step(path);
-  std::filesystem::remove(path);
+  const test_support::TempDir folder("knotmark-brep-");
+  const auto path = (folder / (name + "_" + std::to_string(seed) + ".step")).string();
+  EXPECT_TRUE(test_support::write_step_exact(shape, path)) << path;
+  const TopoDS_Shape reread = test_support::read_step(path);
   out.reread_ok = !reread.IsNull();
   EXPECT_TRUE(out.reread_ok);
   if (!out.reread_ok) return out;

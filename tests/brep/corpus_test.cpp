@@ -16,7 +16,7 @@
 
 #include "brep_cycle.h"
 #include "knotmark/brep.h"
-#include "step_io.h"
+#include "support/step_io.h"
 
 namespace knotmark::test {
 namespace {
@@ -83,11 +83,11 @@ class File : public testing::TestWithParam<CorpusFile> {};
 TEST_P(File, Marks) {
   const CorpusFile& cf = GetParam();
   if (cf.path.empty()) GTEST_SKIP() << "no corpus at " << KNOTMARK_CORPUS_DIR;
-  silence_occt();
+  test_support::silence_occt();
   const std::string file = cf.path.filename().string();
   const std::string exporter = exporters(cf.path.parent_path().parent_path() / "catalog.tsv")[file];
   SCOPED_TRACE(file);
-  const TopoDS_Shape shape = read_step(cf.path.string());
+  const TopoDS_Shape shape = test_support::read_step(cf.path.string());
   if (shape.IsNull()) {
     // Not a failure: the catalog lists files without geometry (koch__Follower_Arm).
     emit_row("| " + file + " | " + exporter + " | — | — | no shape | | | | | | |\n");

@@ -11,6 +11,7 @@
 
 #include "knotmark/codec.h"
 #include "test_support.h"
+#include "support/temp_dir.h"
 
 namespace knotmark {
 namespace {
@@ -19,13 +20,7 @@ namespace fs = std::filesystem;
 
 class KeyFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("knotmark-key-test-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  test_support::TempDir temp_{"knotmark-key-test-"};
 
   void write_bytes(const fs::path& path, const std::string& bytes) {
     std::ofstream(path, std::ios::binary) << bytes;
@@ -34,7 +29,7 @@ class KeyFile : public ::testing::Test {
     return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
   }
 
-  fs::path dir_;
+  const fs::path dir_ = temp_.path();
 };
 
 TEST_F(KeyFile, RoundTripsWithMode0600AndNoTemporaryLeft) {

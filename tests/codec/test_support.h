@@ -13,13 +13,13 @@
 
 #include "knotmark/codec.h"
 #include "knotmark/key.h"
+#include "support/seed.h"
 
 namespace knotmark::testing {
 
 inline std::uint64_t test_seed() {
   static const std::uint64_t seed = [] {
-    const char* env = std::getenv("KNOTMARK_SEED");
-    const std::uint64_t s = env ? std::strtoull(env, nullptr, 10) : std::random_device{}();
+    const std::uint64_t s = test_support::seed_or_environment(std::random_device{}());
     std::cout << "codec tests: seed " << s << " (set KNOTMARK_SEED=" << s << " to repeat)\n";
     return s;
   }();

@@ -12,14 +12,13 @@
 #include <vector>
 
 #include "knotmark/math.h"
+#include "support/seed.h"
 
 namespace knotmark::testing {
 
 /// The seed for a test: KNOTMARK_SEED if set, else `fallback`; printed so a failure can be rerun.
 inline std::uint64_t test_seed(std::uint64_t fallback) {
-  std::uint64_t seed = fallback;
-  if (const char* env = std::getenv("KNOTMARK_SEED"); env != nullptr && *env != '\0')
-    seed = std::strtoull(env, nullptr, 10);
+  const std::uint64_t seed = test_support::seed_or_environment(fallback);
   std::cout << "[ seed     ] KNOTMARK_SEED=" << seed << '\n';
   return seed;
 }

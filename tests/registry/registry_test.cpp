@@ -11,6 +11,7 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 
 #include "knotmark/registry.h"
+#include "support/temp_dir.h"
 
 namespace knotmark {
 namespace {
@@ -45,14 +46,8 @@ CoverRecord sample_record(int first_fingerprint, int primitives) {
 
 class RegistryTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("knotmark-registry-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  test_support::TempDir temp_{"knotmark-registry-"};
+  const fs::path dir_ = temp_.path();
 };
 
 TEST(RecordCbor, RoundTripIsExact) {

@@ -22,6 +22,7 @@
 #include "knotmark/registry.h"
 #include "step/occt_reader.h"
 #include "step/part21.h"
+#include "support/temp_dir.h"
 #include "trial.h"
 
 namespace knotmark::robust {
@@ -33,16 +34,8 @@ constexpr const char* corpus_cover = "occt__trj8_as1-tu-214.stp";
 
 /// This process's scratch folder, removed at exit.
 fs::path scratch() {
-  struct Folder {
-    fs::path path = fs::temp_directory_path() / ("knotmark-robustness-" + std::to_string(::getpid()));
-    Folder() { fs::create_directories(path); }
-    ~Folder() {
-      std::error_code ec;
-      fs::remove_all(path, ec);
-    }
-  };
-  static const Folder folder;
-  return folder.path;
+  static const test_support::TempDir folder("knotmark-robustness-");
+  return folder.path();
 }
 
 fs::path generated_model(const std::string& name, int sides) {

@@ -7,7 +7,8 @@ set(step_text_test_sources
   corpus_text_test.cpp fuzz/fuzz_one.cpp ${KNOTMARK_STEP_TEXT_SOURCES})
 add_executable(step_text_tests ${step_text_test_sources})
 target_link_libraries(step_text_tests PRIVATE knotmark::core GTest::gtest GTest::gtest_main)
-target_include_directories(step_text_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(step_text_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${PROJECT_SOURCE_DIR}/tests
+                           ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(step_text_tests PRIVATE KNOTMARK_CORPUS_DIR="${KNOTMARK_CORPUS_DIR}"
                            KNOTMARK_CATALOG="${KNOTMARK_CORPUS_DIR}/../catalog.tsv")
 knotmark_warnings(step_text_tests)

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "step/part21.h"
+#include "support/temp_dir.h"
 
 namespace knotmark::step {
 namespace {
@@ -17,16 +18,11 @@ namespace fs = std::filesystem;
 
 class AtomicFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("knotmark-atomic-" + std::to_string(::getpid()) + "-" +
-                                        std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  test_support::TempDir temp_{"knotmark-atomic-"};
   std::string read(const fs::path& p) { return *read_bytes(p); }
   void write_plain(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
   std::size_t entries() { return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
-  fs::path dir_;
+  const fs::path dir_ = temp_.path();
 };
 
 TEST_F(AtomicFile, WritesANewFileAndLeavesNoTemporary) {

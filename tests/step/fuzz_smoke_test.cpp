@@ -10,6 +10,7 @@
 #include "fuzz/fuzz_one.h"
 #include "step/part21.h"
 #include "step_test_support.h"
+#include "support/seed.h"
 
 namespace knotmark::step {
 namespace {
@@ -85,9 +86,8 @@ TEST(FuzzSmoke, UnmutatedInputsPassTheWholeRoundTrip) {
 }
 
 TEST(FuzzSmoke, MutatedInputsNeverBreakAnInvariant) {
-  const char* fixed = std::getenv("KNOTMARK_FUZZ_SEED");
-  const unsigned seed = fixed ? static_cast<unsigned>(std::strtoul(fixed, nullptr, 10)) : std::random_device{}();
-  std::printf("FuzzSmoke seed %u (set KNOTMARK_FUZZ_SEED to repeat)\n", seed);
+  const auto seed = static_cast<unsigned>(test_support::seed_or_environment(std::random_device{}()));
+  std::printf("FuzzSmoke seed %u (set KNOTMARK_SEED to repeat)\n", seed);
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   auto inputs = generated_inputs();

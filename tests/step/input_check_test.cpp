@@ -18,6 +18,7 @@
 #include "step/input_check.h"
 #include "step/part21.h"
 #include "step_test_support.h"
+#include "support/seed.h"
 
 namespace knotmark::step {
 namespace {
@@ -159,11 +160,10 @@ TEST(InputCheck, InvalidBsplineDataIsRefusedInACoverOnly) {
 
 // Smoke mode of input_check_fuzz, with the normal compiler: mutated copies of the valid file and
 // its hostile variants never crash the check, every refusal is a parse_error naming an entity,
-// and what passes as a cover passes as a suspect. KNOTMARK_FUZZ_SEED repeats a run.
+// and what passes as a cover passes as a suspect. KNOTMARK_SEED repeats a run.
 TEST(InputCheck, MutatedInputsKeepTheCheckInvariants) {
-  const char* fixed = std::getenv("KNOTMARK_FUZZ_SEED");
-  const unsigned seed = fixed ? static_cast<unsigned>(std::strtoul(fixed, nullptr, 10)) : std::random_device{}();
-  std::printf("InputCheck seed %u (set KNOTMARK_FUZZ_SEED to repeat)\n", seed);
+  const auto seed = static_cast<unsigned>(test_support::seed_or_environment(std::random_device{}()));
+  std::printf("InputCheck seed %u (set KNOTMARK_SEED to repeat)\n", seed);
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   static const std::string tokens[] = {"#", "#1", "#10", "#99", "$", "*", "(", ")", ",", "1.E300", "-1.", "0.", "'", ";"};

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "step_test_support.h"
+#include "support/temp_dir.h"
 
 namespace knotmark::step {
 namespace {
@@ -208,8 +209,8 @@ TEST(Part21Errors, MissingFileAndDirectoryAreIoErrors) {
 
 TEST(Part21Errors, EveryKindOfBadFileOnDiskGetsItsOwnMessage) {
   // Given one file on disk per kind of bad input
-  const auto dir = std::filesystem::temp_directory_path() / ("knotmark-bad-" + std::to_string(std::rand()));
-  std::filesystem::create_directories(dir);
+  const test_support::TempDir temp("knotmark-bad-");
+  const std::filesystem::path& dir = temp.path();
   std::string good;
   for (int i = 1; i <= 100; ++i) good += "#" + std::to_string(i) + " = CARTESIAN_POINT('',(1.,2.,3.));\n";
   good = make_file(good);
@@ -247,7 +248,6 @@ TEST(Part21Errors, EveryKindOfBadFileOnDiskGetsItsOwnMessage) {
   EXPECT_EQ(missing.error().code, Errc::io_error);
   EXPECT_EQ(folder.error().code, Errc::io_error);
   EXPECT_NE(missing.error().message, folder.error().message);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Part21Text, ScanInstanceTextAcceptsExactlyOneInstance) {

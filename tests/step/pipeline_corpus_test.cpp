@@ -28,6 +28,7 @@
 #include "step/part21.h"
 #include "step/splice.h"
 #include "same_parameter.h"
+#include "support/temp_dir.h"
 
 namespace knotmark {
 namespace {
@@ -99,12 +100,8 @@ constexpr double same_parameter_rel = 1e-7;
 
 class PipelineCorpus : public ::testing::TestWithParam<std::string> {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("knotmark-pipeline-" + std::to_string(::getpid()) + "-" + test_name({GetParam(), 0}));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  test_support::TempDir temp_{"knotmark-pipeline-"};
+  const fs::path dir_ = temp_.path();
 };
 
 TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {

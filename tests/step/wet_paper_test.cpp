@@ -13,6 +13,8 @@
 
 #include "exactness.h"
 #include "sample_suite.h"
+#include "support/seed.h"
+#include "support/temp_dir.h"
 #include "brep/embed_model.h"
 #include "knotmark/brep.h"
 #include "knotmark/knotmark.h"
@@ -119,12 +121,11 @@ class WetPaperCorpus : public ::testing::TestWithParam<const char*> {};
 TEST_P(WetPaperCorpus, EveryKeyMarksOrRefusesClearly) {
   const fs::path in = fs::path(KNOTMARK_CORPUS_DIR) / GetParam();
   if (!fs::exists(in)) GTEST_SKIP() << in << " is absent";
-  const fs::path dir = fs::temp_directory_path() / ("knotmark-wet-corpus-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const test_support::TempDir temp("knotmark-wet-corpus-");
+  const fs::path& dir = temp.path();
   constexpr int keys = 5;
-  // KNOTMARK_WET_SEED repeats a run (the seeds are printed).
-  const char* given = std::getenv("KNOTMARK_WET_SEED");
-  const std::uint64_t first_seed = given ? std::strtoull(given, nullptr, 10) : std::random_device{}();
+  // KNOTMARK_SEED repeats a run (the seeds are printed).
+  const std::uint64_t first_seed = test_support::seed_or_environment(std::random_device{}());
   int marked = 0, marked_first_time = 0;
   for (int k = 0; k < keys; ++k) {
     const std::uint64_t seed = first_seed + std::uint64_t(k);
@@ -149,7 +150,6 @@ TEST_P(WetPaperCorpus, EveryKeyMarksOrRefusesClearly) {
       EXPECT_FALSE(summary.error().message.empty());
     }
   }
-  fs::remove_all(dir);
   std::cout << GetParam() << ": " << marked << " of " << keys << " keys marked (" << marked_first_time
             << " at the first attempt, as before wet paper)\n";
 }

@@ -12,7 +12,7 @@
 #include <IFSelect_ShareOut.hxx>
 #include <XSControl_WorkSession.hxx>
 
-namespace knotmark::test {
+namespace knotmark::test_support {
 
 void silence_occt() {
   Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
@@ -42,4 +42,4 @@ TopoDS_Shape read_step(const std::string& path) {
   return reader.NbShapes() > 0 ? reader.OneShape() : TopoDS_Shape();
 }
 
-}  // namespace knotmark::test
+}  // namespace knotmark::test_support
