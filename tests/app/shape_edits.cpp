@@ -11,29 +11,14 @@
 #include "knotmark/brep.h"
 #include "step/face_edits.h"
 #include "step/occt_reader.h"
+#include "support/same_shape.h"
 
 namespace knotmark::testing {
 
 namespace fs = std::filesystem;
 
 void expect_same_shape(const fs::path& original, const fs::path& marked, double tolerance_raise) {
-  auto cover = step::read_step(original);
-  auto stego = step::read_step(marked);
-  ASSERT_TRUE(cover && stego);
-  auto check = check_mark(cover->shape, stego->shape);
-  ASSERT_TRUE(check) << check.error().message;
-  const MarkCheck& c = *check;
-  SCOPED_TRACE(c.summary());
-  EXPECT_EQ(c.valid_before, c.valid_after);
-  EXPECT_EQ(c.faces_before, c.faces_after);
-  EXPECT_EQ(c.edges_before, c.edges_after);
-  EXPECT_EQ(c.vertices_before, c.vertices_after);
-  EXPECT_LE(c.max_tolerance_raise, tolerance_raise);
-  EXPECT_EQ(c.primitives_unmatched, 0u);
-  EXPECT_LE(c.max_eval_deviation_rel, 1e-12);
-  EXPECT_LE(c.max_projection_deviation_rel, 1e-12);
-  EXPECT_LE(c.area_drift_rel, std::max(1e-10, 2 * c.area_noise_rel));
-  EXPECT_LE(c.volume_drift_rel, std::max(1e-10, 2 * c.volume_noise_rel));
+  test_support::expect_same_shape(original, marked, {.tolerance_raise = tolerance_raise});
 }
 
 std::string move_one_pole(std::string text, std::uint64_t surface, double distance) {
