@@ -30,6 +30,7 @@
 
 #include "attacks.h"
 #include "knotmark/knotmark.h"
+#include "marked_cover.h"
 #include "run.h"
 #include "shape_edits.h"
 
@@ -109,21 +110,11 @@ void delete_one_instance_face(const fs::path& moved, const fs::path& out) {
   FAIL() << "no B-spline face of a single instance in " << moved;
 }
 
-class VerifyMovedAssembly : public ::testing::Test {
+class VerifyMovedAssembly : public MarkedCover {
  protected:
   /// Marks `cover_file` (registry too) and checks the marked shape; false (with a failure) if not.
   bool mark(const fs::path& cover_file) {
-    cover_file_ = cover_file;
-    key_ = (dir_ / "owner.key").string();
-    if (knotmark({"keygen", "-o", key_}).code != 0) return false;
-    const Ran embed = knotmark({"embed", cover_file.string(), "-o", marked().string(), "--key", key_, "--message",
-                                "assembly", "--registry", db().string()});
-    EXPECT_EQ(embed.code, 0) << embed.err;
-    if (embed.code != 0) return false;
-    auto cover = read_cover(cover_file);
-    EXPECT_TRUE(cover) << (cover ? "" : cover.error().message);
-    if (!cover || !cover->record.faces) return false;
-    cover_ = *cover;
+    if (!mark_cover(cover_file, "assembly")) return false;
     // The re-read of a real file recomputes some edge tolerances (pyocccore as1: 4e-14 higher).
     expect_same_shape(cover_file, marked(), reread_tolerance_rel * cover_.record.model_size);
     // An assembly: some part placed more than once, and instance locations in the record.
@@ -133,8 +124,6 @@ class VerifyMovedAssembly : public ::testing::Test {
                             [](const PrimitiveRecord& p) { return p.instances.size() > 1; }));
     return true;
   }
-  fs::path marked() const { return dir_ / "marked.step"; }
-  fs::path db() const { return dir_ / "marks.db"; }
   /// The cover's faces in the model: a part face placed N times is N faces.
   std::size_t model_faces() const {
     std::size_t n = 0;
@@ -240,10 +229,6 @@ class VerifyMovedAssembly : public ::testing::Test {
     }
   }
 
-  TempDir dir_;
-  fs::path cover_file_;
-  std::string key_;
-  Cover cover_;
 };
 
 // Two placements of the generated sample duct (a B-spline part) in one XDE assembly.

@@ -9,6 +9,7 @@
 
 #include "knotmark/knotmark.h"
 #include "knotmark/registry.h"
+#include "marked_cover.h"
 #include "run.h"
 #include "step/face_edits.h"
 
@@ -20,18 +21,10 @@ using nlohmann::json;
 
 void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
-class VerifyFaces : public ::testing::Test {
+class VerifyFaces : public MarkedCover {
  protected:
   void SetUp() override {
-    key_ = (dir_ / "owner.key").string();
-    ASSERT_EQ(knotmark({"keygen", "-o", key_}).code, 0);
-    const Ran embed = knotmark({"embed", sample_model().string(), "-o", marked().string(), "--key", key_, "--message",
-                                "faces", "--recipient", "Supplier F", "--registry", db().string()});
-    ASSERT_EQ(embed.code, 0) << embed.err;
-    auto cover = read_cover(sample_model());
-    ASSERT_TRUE(cover) << cover.error().message;
-    cover_ = *cover;
-    ASSERT_TRUE(cover_.record.faces);
+    ASSERT_TRUE(mark_cover(sample_model(), "faces", {"--recipient", "Supplier F"}));
     // A cap: the only face on its PLANE entity.
     for (std::size_t i = 0; i < cover_.record.faces->size(); ++i)
       if ((*cover_.record.faces)[i].kind == SurfaceKind::plane) {
@@ -40,8 +33,6 @@ class VerifyFaces : public ::testing::Test {
       }
     ASSERT_TRUE(plane_);
   }
-  fs::path marked() const { return dir_ / "marked.step"; }
-  fs::path db() const { return dir_ / "marks.db"; }
   const FacePrint& plane() const { return (*cover_.record.faces)[*plane_]; }
   json verify_json(const fs::path& suspect, bool registry, int expected_code) {
     const Ran r = knotmark({"verify", suspect.string(), registry ? "--registry" : "--original",
@@ -50,9 +41,6 @@ class VerifyFaces : public ::testing::Test {
     return json::parse(r.out);
   }
 
-  TempDir dir_;
-  std::string key_;
-  Cover cover_;
   std::optional<std::size_t> plane_;
 };
 

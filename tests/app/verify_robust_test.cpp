@@ -15,6 +15,7 @@
 #include "attacks.h"
 #include "knotmark/knotmark.h"
 #include "knotmark/registry.h"
+#include "marked_cover.h"
 #include "run.h"
 #include "shape_edits.h"
 
@@ -84,20 +85,11 @@ void expect_mm_to_inch(const json& j) {
   EXPECT_NEAR(s["axis"][2].get<double>(), 3 / n, 1e-6);
 }
 
-class VerifyAttacked : public ::testing::Test {
+class VerifyAttacked : public MarkedCover {
  protected:
   /// Marks `cover_file` into the test's registry; false (with a failure) if that fails.
   bool mark(const fs::path& cover_file) {
-    cover_file_ = cover_file;
-    key_ = (dir_ / "owner.key").string();
-    if (knotmark({"keygen", "-o", key_}).code != 0) return false;
-    const Ran embed = knotmark({"embed", cover_file.string(), "-o", marked().string(), "--key", key_, "--message",
-                                "robust", "--registry", db().string()});
-    EXPECT_EQ(embed.code, 0) << embed.err;
-    auto cover = read_cover(cover_file);
-    EXPECT_TRUE(cover) << (cover ? "" : cover.error().message);
-    if (embed.code != 0 || !cover || !cover->record.faces) return false;
-    cover_ = *cover;
+    if (!mark_cover(cover_file, "robust")) return false;
     for (const FacePrint& f : *cover_.record.faces)
       if (f.kind == SurfaceKind::bspline && f.primitive && f.instances == 1) {
         bspline_entity_ = f.entity;
@@ -105,8 +97,6 @@ class VerifyAttacked : public ::testing::Test {
       }
     return bspline_entity_ != 0;
   }
-  fs::path marked() const { return dir_ / "marked.step"; }
-  fs::path db() const { return dir_ / "marks.db"; }
   /// The faces verify compares: of an assembly (instance locations in the record, e.g. m5stack
   /// C6LoRa) every instance of a part face on its own, else one per part face.
   std::size_t faces() const {
@@ -194,10 +184,6 @@ class VerifyAttacked : public ::testing::Test {
     for (const NetRecord& n : now->unmarked_nets) EXPECT_FALSE(n.sample_poles.empty());
   }
 
-  TempDir dir_;
-  fs::path cover_file_;
-  std::string key_;
-  Cover cover_;
   std::uint64_t bspline_entity_ = 0;
 };
 
