@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <thread>
 
+#include "knotmark/knotmark.h"
 #include "knotmark/registry.h"
 #include "run.h"
 
@@ -29,12 +31,19 @@ std::vector<json> json_lines(const std::string& text) {
   return out;
 }
 
-std::size_t marks_in(const fs::path& db, const std::string& key_id) {
+/// The marks of a key in the registry: issued (confirmed), and pending with their output hashes.
+struct MarkCount {
+  std::size_t issued = 0;
+  std::vector<std::string> pending;
+};
+MarkCount marks_in(const fs::path& db, const std::string& key_id) {
+  MarkCount count;
   auto registry = Registry::open(db);
-  if (!registry) return 0;
-  std::size_t total = 0;
-  for (std::int64_t id = 1; auto cover = registry->cover(id); ++id) total += registry->marks(id, key_id)->size();
-  return total;
+  if (!registry) return count;
+  for (std::int64_t id = 1; auto cover = registry->cover(id); ++id)
+    for (const MarkEntry& m : *registry->marks(id, key_id))
+      m.pending ? count.pending.push_back(m.output_hash) : void(++count.issued);
+  return count;
 }
 
 std::string key_id_of(const std::string& key) {
@@ -101,7 +110,8 @@ TEST(Batch, CorpusWithOneCorruptFileFailsAlone) {
   EXPECT_EQ(failed, 1u);
   EXPECT_EQ(ok, inputs.size());
   EXPECT_FALSE(fs::exists(dir / "out-corrupt.step"));
-  EXPECT_EQ(marks_in(db, id), ok);
+  EXPECT_EQ(marks_in(db, id).issued, ok);
+  EXPECT_TRUE(marks_in(db, id).pending.empty());
   for (std::size_t i = 0; i < inputs.size(); i += 7) {  // a few outputs carry their message
     const fs::path output = dir / ("out-" + std::to_string(i) + ".step");
     const Ran x = knotmark({"extract", output.string(), "--registry", db.string(), "--key", key, "--json"});
@@ -145,7 +155,17 @@ TEST(Batch, KilledMidwayResumesWithoutLosingOrRedoing) {
   // registry row is redone (the registry had not confirmed it).
   EXPECT_GE(skipped + 2, done_before);
   EXPECT_LE(skipped, done_before);
-  EXPECT_EQ(marks_in(db, id), 12u) << "a complete file was marked twice, or one was lost";
+  // Every copy is confirmed once. A worker killed between recording its mark as pending and
+  // publishing the copy leaves that pending row without a copy (never a copy without a row).
+  const MarkCount count = marks_in(db, id);
+  EXPECT_EQ(count.issued, 12u) << "a complete file was marked twice, or one was lost";
+  EXPECT_LE(count.pending.size(), 2u);  // at most one per worker killed
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().extension() != ".step") continue;  // a killed worker's temporary is no copy
+    auto hash = file_hash(e.path());
+    ASSERT_TRUE(hash);
+    EXPECT_EQ(std::count(count.pending.begin(), count.pending.end(), *hash), 0) << e.path() << " is only pending";
+  }
   // Done means done: a third run skips everything.
   const Ran again = knotmark(resume);
   EXPECT_EQ(again.code, 0);
