@@ -8,6 +8,7 @@ target_sources(knotmark_core PRIVATE
   key_file.cpp
   permutation.cpp
   reed_solomon.cpp
+  settings.cpp
   sodium_init.cpp)
 
 # Reed–Solomon from Debian's libfec (found in lib/CMakeLists.txt by cmake/FindFEC.cmake).
