@@ -1,2 +1,3 @@
 find_package(SQLiteCpp REQUIRED)
-knotmark_test(registry_tests SOURCES registry_test.cpp LIBS knotmark::knotmark SQLiteCpp)
+find_package(nlohmann_json 3 REQUIRED)
+knotmark_test(registry_tests SOURCES registry_test.cpp LIBS knotmark::knotmark SQLiteCpp nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include <random>
 
 #include <SQLiteCpp/SQLiteCpp.h>
+#include <nlohmann/json.hpp>
 
 #include "knotmark/registry.h"
 
@@ -74,6 +75,48 @@ TEST(RecordCbor, RoundTripIsExact) {
     EXPECT_EQ(a.sample_poles, b.sample_poles);
   }
   ASSERT_EQ(back->slots.size(), record.slots.size());
+}
+
+TEST(RecordCbor, TheSettingsRoundTrip) {
+  // Given a record made with settings other than the defaults
+  CoverRecord record = sample_record(1, 2);
+  record.settings = {6, 0.002, 0.02, 96, 0.1};
+  // When it is written and read back, Then the settings are those it was made with
+  auto back = deserialize_record(serialize(record));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->settings, record.settings);
+}
+
+// The record's CBOR rewritten as an older format: `format` set, the settings left out.
+std::vector<std::uint8_t> as_format(const CoverRecord& record, int format) {
+  nlohmann::json doc = nlohmann::json::from_cbor(serialize(record));
+  EXPECT_EQ(doc.at("format").get<int>(), 4);
+  doc["format"] = format;
+  doc.erase("settings");
+  return nlohmann::json::to_cbor(doc);
+}
+
+TEST(RecordCbor, OlderFormatsLoadWithTheDefaultSettingsTheyWereMadeWith) {
+  CoverRecord record = sample_record(1, 2);
+  record.settings = {6, 0.002, 0.02, 96, 0.1};
+  for (int format : {1, 2, 3}) {
+    auto back = deserialize_record(as_format(record, format));
+    ASSERT_TRUE(back) << "format " << format << ": " << back.error().message;
+    EXPECT_EQ(back->settings, (MarkSettings{8, 0.001, 0.01, 64, 0.25})) << "format " << format;
+    EXPECT_EQ(back->slots.size(), record.slots.size());
+  }
+}
+
+TEST(RecordCbor, AFormat4RecordWithoutValidSettingsIsAParseError) {
+  nlohmann::json doc = nlohmann::json::from_cbor(serialize(sample_record(1, 2)));
+  doc.erase("settings");
+  auto missing = deserialize_record(nlohmann::json::to_cbor(doc));
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, Errc::parse_error);
+  doc["settings"] = {0, 0.001, 0.01, 64, 0.25};  // 0 bits per slot
+  auto invalid = deserialize_record(nlohmann::json::to_cbor(doc));
+  ASSERT_FALSE(invalid);
+  EXPECT_EQ(invalid.error().code, Errc::parse_error);
 }
 
 TEST(RecordCbor, DamagedBytesAreAParseError) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "knotmark/math.h"
+#include "knotmark/settings.h"
 
 namespace knotmark {
 
@@ -110,6 +111,9 @@ struct CoverRecord {
   /// One print per face TShape, in exploration order; empty optional for records written before
   /// face prints existed (record format 1): then verify gives no per-face verdicts.
   std::optional<std::vector<FacePrint>> faces;
+  /// The settings the cover was read and marked with; extraction reads its slots with them.
+  /// Records written before they were stored (formats 1 to 3) were all made with the defaults.
+  MarkSettings settings;
 };
 
 /// The direction of `slot` and its weight grid direction.

@@ -15,8 +15,9 @@ using nlohmann::json;
 // face prints ("faces"); a format 1 record still loads, without them (verify then has no
 // per-face verdicts). Format 3 adds, per unmarked net, its structure, sample poles and anchor
 // ("nets", aligned with "unmarked"), and per face the values behind its parameter hash; format
-// 1 and 2 records still load without them (verify then compares those nets exactly).
-constexpr int record_format = 3;
+// 1 and 2 records still load without them (verify then compares those nets exactly). Format 4
+// adds the mark's settings ("settings"); older records were all made with the default settings.
+constexpr int record_format = 4;
 constexpr int oldest_readable_format = 1;
 
 json to_json(const KnotVector& k) { return {{"p", k.degree}, {"k", k.knots}, {"m", k.mults}}; }
@@ -78,6 +79,16 @@ FacePrint face_from(const json& j) {
   return f;
 }
 
+// The settings as [bits, offset min, offset max, MAC bits, minimum redundancy].
+json to_json(const MarkSettings& s) { return json::array({s.bits, s.min_rel, s.max_rel, s.mac_bits, s.min_redundancy}); }
+
+MarkSettings settings_from(const json& j) {
+  MarkSettings s{j.at(0).get<int>(), j.at(1).get<double>(), j.at(2).get<double>(), j.at(3).get<int>(),
+                 j.at(4).get<double>()};
+  if (!validate(s)) throw std::out_of_range("invalid settings");
+  return s;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> serialize(const CoverRecord& record) {
@@ -113,7 +124,8 @@ std::vector<std::uint8_t> serialize(const CoverRecord& record) {
     nets.push_back(to_json(n));
   }
   json doc = {{"format", record_format}, {"size", record.model_size}, {"primitives", primitives},
-              {"slots", slots},          {"unmarked", unmarked},     {"nets", nets}};
+              {"slots", slots},          {"unmarked", unmarked},     {"nets", nets},
+              {"settings", to_json(record.settings)}};
   if (record.faces) {
     json faces = json::array();
     for (const FacePrint& f : *record.faces) faces.push_back(to_json(f));
@@ -175,6 +187,7 @@ Result<CoverRecord> deserialize_record(std::span<const std::uint8_t> bytes) {
       }
       record.faces = std::move(faces);
     }
+    if (format >= 4) record.settings = settings_from(doc.at("settings"));
     return record;
   } catch (const json::exception& e) {
     return fail(Errc::parse_error, std::string("cover record: ") + e.what());
