@@ -109,7 +109,7 @@ bool already_done(const Job& job, const BatchOptions& o, const MarkOptions& opti
   auto suspect = Suspect::read(job.output, SuspectUse::extract);
   if (!suspect) return false;
   auto carries_payload = [&](const Cover& cover) {
-    auto extraction = extract(*suspect, cover, key, options);
+    auto extraction = extract(*suspect, cover, key);
     return extraction && extraction->decoded.payload == payload;
   };
   if (o.registry.empty()) {

@@ -55,6 +55,7 @@ void add_extract(CLI::App& app, Runner& run) {
                     {"slots", decoded.slots.size()},
                     {"erasures", decoded.erasures},
                     {"corrected", decoded.corrected},
+                    {"settings", settings_json(*found)},
                     {"evidence", evidence_json(*found->extraction)}});
       } else {
         std::cout << visible(message) << '\n';

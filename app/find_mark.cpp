@@ -22,7 +22,18 @@ std::optional<MarkEntry> registry_mark(Registry& registry, std::int64_t cover_id
   return std::nullopt;
 }
 
+nlohmann::json settings_json(const MarkSettings& s) {
+  return {{"bits", s.bits}, {"offset_range", {s.min_rel, s.max_rel}}, {"mac_bits", s.mac_bits}};
+}
+
 }  // namespace
+
+nlohmann::json settings_json(const Found& found) {
+  nlohmann::json doc = settings_json(found.cover.record.settings);
+  doc["from"] = found.settings_from_registry ? "registry" : "flags";
+  if (found.given_settings_ignored) doc["ignored"] = settings_json(found.options.settings);
+  return doc;
+}
 
 Result<Found> find_mark(const std::string& suspect_path, const CoverSource& source, const MarkFlags& flags,
                         SuspectUse use) {
@@ -40,10 +51,13 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
   if (!source.original.empty()) {
     auto cover = read_cover(source.original, options);
     if (!cover) return Unexpected(cover.error());
-    Found found{options, std::move(*suspect), std::move(*cover), std::nullopt, {}, std::nullopt};
-    auto extraction = extract(found.suspect, found.cover, key, options);
+    Found found{options, false, false, std::move(*suspect), std::move(*cover), std::nullopt, {}, std::nullopt};
+    auto extraction = extract(found.suspect, found.cover, key);
     if (extraction) found.extraction = std::move(*extraction);
     else found.why_not = extraction.error();
+    if (!extraction && extraction.error().code == Errc::no_valid_mark && !flags.settings_given)
+      found.why_not.message += " (read with the default settings: a mark made with other --bits, --offset-range "
+                               "or --mac-bits needs them again with --original, or a registry that recorded them)";
     return found;
   }
 
@@ -61,14 +75,22 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
   if (candidates->empty())
     return fail(Errc::no_valid_mark, "the registry knows no cover that shares a B-spline primitive with " + suspect_path);
   // Best-matching cover first; the others are tried only when it yields no mark under this key.
-  Found found{options, std::move(*suspect), {}, std::nullopt, {}, std::nullopt};
+  // Each record is read with the settings it was marked with; flags that differ are ignored.
+  Found found{options, true, false, std::move(*suspect), {}, std::nullopt, {}, std::nullopt};
+  auto read_with = [&](const Cover& cover) {
+    const MarkSettings& s = cover.record.settings;
+    found.given_settings_ignored = flags.settings_given && (s.bits != options.settings.bits ||
+                                   s.min_rel != options.settings.min_rel || s.max_rel != options.settings.max_rel ||
+                                   s.mac_bits != options.settings.mac_bits);
+  };
   std::optional<Cover> best;
   for (const CoverMatch& match : *candidates) {
     auto entry = registry->cover(match.cover_id);
     if (!entry) return Unexpected(entry.error());
     Cover cover{std::move(entry->record), entry->fingerprint, entry->source_name, entry->source_hash};
-    auto extraction = extract(found.suspect, cover, key, options);
+    auto extraction = extract(found.suspect, cover, key);
     if (extraction) {
+      read_with(cover);
       found.mark = registry_mark(*registry, match.cover_id, key, extraction->decoded.payload);
       found.extraction = std::move(*extraction);
       found.cover = std::move(cover);
@@ -79,6 +101,7 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
       best = std::move(cover);
     }
   }
+  read_with(*best);
   found.cover = std::move(*best);
   return found;
 }

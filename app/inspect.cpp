@@ -22,8 +22,7 @@ void add_inspect(CLI::App& app, Runner& run) {
   cmd->callback([o, &run] {
     run = [o] {
       MarkOptions options;
-      options.code.bits = o->bits;
-      options.codec.symbol_bits = o->bits;
+      options.settings.bits = o->bits;
       auto info = inspect_file(o->file, options);
       if (!info) return report_error(info.error(), o->json);
       const Capacity& c = info->capacity;

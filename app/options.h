@@ -19,6 +19,7 @@ struct MarkFlags {
   double min_redundancy = 0.25;
   bool accept_low_redundancy = false;
   bool json = false;
+  bool settings_given = false;  ///< --bits, --offset-range or --mac-bits was given
 };
 
 /// Adds --key, --bits, --offset-range, --mac-bits, --json; `marking` adds the embed-only flags.

@@ -112,7 +112,7 @@ void add_verify(CLI::App& app, Runner& run) {
       const bool json = o->mark.json;
       auto found = find_mark(o->suspect, o->source, o->mark);
       if (!found) return report_error(found.error(), json);
-      auto geometry = compare_geometry(found->suspect, found->cover, found->options);
+      auto geometry = compare_geometry(found->suspect, found->cover);
       if (!geometry) return report_error(geometry.error(), json);
 
       const bool marked = found->extraction.has_value();
@@ -134,7 +134,8 @@ void add_verify(CLI::App& app, Runner& run) {
                                               {"missing", geometry->missing},
                                               {"added", geometry->added}}},
                               {"faces", faces_json(*geometry)},
-                              {"similarity", registration_json(*geometry)}};
+                              {"similarity", registration_json(*geometry)},
+                              {"settings", settings_json(*found)}};
         if (!marked) doc["reason"] = found->why_not.message;
         print_json(doc);
       } else {

@@ -108,6 +108,47 @@ TEST_F(Cli, EmbedExtractVerifyWithOriginalAndRegistry) {
   EXPECT_TRUE(unmarked.out.empty());
 }
 
+TEST_F(Cli, ExtractAndVerifyReadTheSettingsFromTheRegistryRecord) {
+  // Given a mark made with settings other than the defaults, recorded in a registry
+  const fs::path in = sample_model(), out = dir_ / "marked.step", db = dir_ / "registry.db";
+  const Ran embed = knotmark({"embed", in.string(), "-o", out.string(), "--key", key_, "--message", "hi",
+                              "--bits", "6", "--offset-range", "0.002,0.02", "--registry", db.string()});
+  ASSERT_EQ(embed.code, 0) << embed.err;
+  expect_same_shape(in, out);
+
+  // When extract and verify use the registry without those flags, Then they read the mark
+  const Ran by_registry = knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_, "--json"});
+  ASSERT_EQ(by_registry.code, 0) << by_registry.err;
+  const json x = parse(by_registry);
+  EXPECT_EQ(x["message"], "hi");
+  EXPECT_EQ(x["erasures"].get<int>(), 0);
+  EXPECT_EQ(x["settings"]["bits"], 6);
+  EXPECT_EQ(x["settings"]["offset_range"], json::array({0.002, 0.02}));
+  EXPECT_EQ(x["settings"]["from"], "registry");
+  EXPECT_FALSE(x["settings"].contains("ignored"));
+  const Ran verify = knotmark({"verify", out.string(), "--registry", db.string(), "--key", key_, "--json"});
+  EXPECT_EQ(verify.code, 0) << verify.out << verify.err;
+  EXPECT_EQ(parse(verify)["verdict"], "marked_identical");
+  EXPECT_EQ(parse(verify)["settings"]["bits"], 6);
+
+  // Flags that differ from the record are ignored, and said so in --json
+  const Ran other_flags = knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_, "--bits", "8",
+                                    "--json"});
+  ASSERT_EQ(other_flags.code, 0) << other_flags.err;
+  EXPECT_EQ(parse(other_flags)["message"], "hi");
+  EXPECT_EQ(parse(other_flags)["settings"]["bits"], 6);
+  EXPECT_EQ(parse(other_flags)["settings"]["ignored"]["bits"], 8);
+
+  // An original file carries no settings: with --original they are the flags, as given to the embed
+  const Ran by_original = knotmark({"extract", out.string(), "--original", in.string(), "--key", key_, "--bits", "6",
+                                    "--offset-range", "0.002,0.02"});
+  EXPECT_EQ(by_original.code, 0) << by_original.err;
+  EXPECT_EQ(by_original.out, "hi\n");
+  const Ran without = knotmark({"extract", out.string(), "--original", in.string(), "--key", key_});
+  EXPECT_EQ(without.code, 4);
+  EXPECT_NE(without.err.find("--bits"), std::string::npos) << without.err;
+}
+
 TEST_F(Cli, ReexportModeWritesTheWholeModelThroughXde) {
   const fs::path in = sample_model(), out = dir_ / "reexported.step";
   const Ran embed = knotmark({"embed", in.string(), "-o", out.string(), "--key", key_, "--message", "via XDE",

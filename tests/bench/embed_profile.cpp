@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
   const knotmark::SecretKey key(key_bytes);
   const std::string payload = "bench message 16";
   knotmark::MarkOptions options;
-  options.codec.accept_low_redundancy = true;
+  options.accept_low_redundancy = true;
   const auto out = std::filesystem::temp_directory_path() / "knotmark-embed-profile.step";
   t.lap();
   auto summary = knotmark::embed_file(argv[1], out,

@@ -341,6 +341,15 @@ TEST_F(RegistryTest, NoMarkIsRecordedAgainstADamagedOrDifferentCoverRecord) {
   auto differs = registry->add_cover(fingerprint_of(1), "a.step", "aa", other);
   ASSERT_FALSE(differs);
   EXPECT_EQ(differs.error().code, Errc::invalid_argument);
+  // A cover recorded with other settings is refused, even with the same slot table
+  CoverRecord other_settings = record;
+  other_settings.settings.mac_bits = 96;
+  auto settings_differ = registry->add_cover(fingerprint_of(1), "a.step", "aa", other_settings);
+  ASSERT_FALSE(settings_differ);
+  EXPECT_EQ(settings_differ.error().code, Errc::invalid_argument);
+  EXPECT_NE(settings_differ.error().message.find("other settings"), std::string::npos);
+  // The same record is accepted again
+  EXPECT_TRUE(registry->add_cover(fingerprint_of(1), "a.step", "aa", record));
   // A stored record damaged on disk is refused, the damage named
   {
     SQLite::Database db((dir_ / "r.db").string(), SQLite::OPEN_READWRITE);

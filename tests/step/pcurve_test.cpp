@@ -29,7 +29,7 @@ TEST_F(Pcurves, MarkedLinePcurvesStillShareTheirEdgeCurvesParameter) {
   const std::string message = "same parameter";
   const std::vector<std::uint8_t> payload(message.begin(), message.end());
   MarkOptions options;
-  options.codec.accept_low_redundancy = true;
+  options.accept_low_redundancy = true;
   const fs::path out = path("marked.step");
   auto summary = embed_file(sample(), out, payload, test::seeded_key(seed), options);
   ASSERT_TRUE(summary) << summary.error().message;

@@ -117,7 +117,7 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
   SCOPED_TRACE("key seed " + std::to_string(seed));
   const SecretKey key = seeded_key(seed);
   MarkOptions options;
-  options.codec.accept_low_redundancy = true;
+  options.accept_low_redundancy = true;
 
   auto info = inspect_file(in, options);
   if (!info) {
@@ -207,7 +207,7 @@ TEST_P(PipelineCorpus, MarkSpliceRereadExtract) {
     auto cover_record = read_cover(in, options);
     if (!require(suspect && cover_record, "cannot read suspect or cover")) return;
     require(cover_record->fingerprint == summary->cover.fingerprint, "cover fingerprint differs from the embed's");
-    auto extraction = extract(*suspect, *cover_record, key, options);
+    auto extraction = extract(*suspect, *cover_record, key);
     if (!require(bool(extraction), "no mark extracted: " + (extraction ? std::string() : extraction.error().message))) return;
     require(extraction->decoded.payload == payload, "wrong payload");
     // Only the slots that the embed left unmarked (wet paper) read as erasures.

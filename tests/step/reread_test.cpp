@@ -91,7 +91,7 @@ class Reread : public test::SampleSuite<Reread> {
     const std::vector<std::uint8_t> payload(message.begin(), message.end());
     MarkOptions options;
     options.verify_reread = verify_reread;
-    options.codec.accept_low_redundancy = true;
+    options.accept_low_redundancy = true;
     const fs::path sequential = path(name + "-1.step"), overlapped = path(name + "-2.step");
     Result<EmbedSummary> one = fail(Errc::internal, "not run"), two = fail(Errc::internal, "not run");
     {

@@ -18,6 +18,7 @@
 #include "knotmark/math.h"
 #include "knotmark/record.h"
 #include "knotmark/result.h"
+#include "knotmark/settings.h"
 
 namespace knotmark {
 
@@ -29,9 +30,11 @@ struct ProtectedFile {
   std::string what;
 };
 
+/// The choices of one call. Extraction and verification take the mark's settings from the cover
+/// record instead: `settings` are those of a new mark (embed_file, read_cover, inspect_file).
 struct MarkOptions {
-  OffsetCode code;     ///< bits per slot and offset range
-  CodecParams codec;   ///< MAC size, minimum redundancy (codec.symbol_bits follows code.bits)
+  MarkSettings settings;
+  bool accept_low_redundancy = false;  ///< embed even when the mark survives less than settings.min_redundancy
   enum class Mode { splice, reexport } mode = Mode::splice;
   bool verify_reread = false;     ///< also re-read the written file with OCCT and extract from it
   bool replace_in_place = false;  ///< allow output == input (still an atomic rename)
@@ -68,8 +71,9 @@ struct Cover {
   std::string source_hash;  ///< hex BLAKE2b-256 of the file's bytes
 };
 
-/// The cover as embed_file saw it: pass the options of the embed (the offset code decides which
-/// reference knots can carry a slot). Errors: io_error, parse_error, no_shape.
+/// The cover as embed_file saw it: pass the settings of the embed (the offset range decides which
+/// reference knots can carry a slot); its record keeps them. Errors: invalid_argument (settings),
+/// io_error, parse_error, no_shape.
 Result<Cover> read_cover(const std::filesystem::path& path, const MarkOptions& options = {});
 
 /// The exactness figures of a mark, relative to the model size (bounding-box diagonal).
@@ -157,13 +161,13 @@ struct Extraction {
   std::vector<SlotEvidence> evidence;  ///< per slot, in the cover's slot order
 };
 
-/// Reads every slot of the cover in the suspect (no key needed). Errors: internal.
-Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover,
-                                             const MarkOptions& options = {});
+/// Reads every slot of the cover in the suspect (no key needed), with the settings of the cover's
+/// record. Errors: invalid_argument (the record's settings), internal.
+Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover);
 
-/// Errors: no_valid_mark (wrong key, wrong cover, unmarked, too much damage), internal.
-Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key,
-                           const MarkOptions& options = {});
+/// Decodes with the settings of the cover's record. Errors: no_valid_mark (wrong key, wrong cover,
+/// unmarked, too much damage), invalid_argument (the record's settings), internal.
+Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key);
 
 /// What became of one face of the cover in the suspect (docs/brep.md, "Face prints").
 enum class FaceVerdict : std::uint8_t {
@@ -219,8 +223,8 @@ struct GeometryComparison {
 };
 
 /// Precondition: `suspect` read with SuspectUse::verify (else its faces carry no entity ids).
-/// Errors: internal.
-Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover,
-                                            const MarkOptions& options = {});
+/// Reads the slots with the settings of the cover's record. Errors: invalid_argument (those
+/// settings), internal.
+Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover);
 
 }  // namespace knotmark

@@ -59,9 +59,11 @@ step::AtomicWriteOptions publishing(const fs::path& in, const MarkOptions& optio
 /// Everything embed_file does before it writes: read, mark, check, splice, re-read.
 Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
                               const SecretKey& key, const MarkOptions& options) {
-  if (auto code = options.code.offset(0); !code) return Unexpected(code.error());
+  if (auto ok = validate(options.settings); !ok) return Unexpected(ok.error());
   const bool reexport = options.mode == MarkOptions::Mode::reexport;
-  auto loaded = step::load(in, options.code, reexport);
+  const OffsetCode code = options.settings.offset_code();
+  const CodecParams params = options.settings.codec_params(options.accept_low_redundancy);
+  auto loaded = step::load(in, code, reexport);
   if (!loaded) return Unexpected(loaded.error());
   step::Loaded& l = *loaded;
   const CoverRecord& record = l.model.survey.record;
@@ -69,13 +71,13 @@ Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span
     return fail(Errc::no_capacity, in.string() + ": no B-spline surface or curve that can carry a mark");
 
   EmbedSummary summary;
-  summary.cover = step::cover_of(l, in);
+  summary.cover = step::cover_of(l, in, options.settings);
   summary.bytes_in = l.file.bytes().size();  // before an attempt releases the text
   summary.slots = record.slots.size();
-  auto robustness = knotmark::robustness(summary.slots, payload.size(), options.codec);
+  auto robustness = knotmark::robustness(summary.slots, payload.size(), params);
   if (!robustness) return Unexpected(robustness.error());
   summary.robustness = *robustness;
-  auto symbols = encode(payload, key, summary.cover.fingerprint, summary.slots, options.codec);
+  auto symbols = encode(payload, key, summary.cover.fingerprint, summary.slots, params);
   if (!symbols) return Unexpected(symbols.error());
 
   // Wet paper: when a figure of the check fails on some faces, the primitives that changed those
@@ -103,7 +105,7 @@ Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span
         l.model = std::move(*moved);
         if (auto ok = step::restore_text(l, in); !ok) return Unexpected(ok.error());
       } else {
-        auto again = step::load(in, options.code, reexport);
+        auto again = step::load(in, code, reexport);
         if (!again) return Unexpected(again.error());
         if (again->model.survey.record.slots.size() != record.slots.size())
           return fail(Errc::internal, in.string() + ": a second read found other slots");
@@ -144,7 +146,7 @@ Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span
       return fail(Errc::internal, marked.error().message +
                                       (newly == 0 ? "" : " (after " + std::to_string(attempt + 1) + " attempts leaving slots unmarked)"));
     const std::size_t unmarked_slots = step::marking_without(l, unmarked, *symbols).slots_unmarked;
-    if (auto ok = afford_unmarked(unmarked_slots, summary.slots, summary.robustness, options.codec, summary.unmarked_reasons); !ok)
+    if (auto ok = afford_unmarked(unmarked_slots, summary.slots, summary.robustness, params, summary.unmarked_reasons); !ok)
       return Unexpected(ok.error());
   }
   if (!marked) return Unexpected(marked.error());
@@ -183,7 +185,7 @@ Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span
       reread = std::move(*read);
     }
     auto suspect = SuspectAccess::make(std::move(*reread));
-    auto extraction = suspect ? extract(*suspect, summary.cover, key, options) : Result<Extraction>(Unexpected(suspect.error()));
+    auto extraction = suspect ? extract(*suspect, summary.cover, key) : Result<Extraction>(Unexpected(suspect.error()));
     if (!extraction || !std::equal(payload.begin(), payload.end(), extraction->decoded.payload.begin(),
                                    extraction->decoded.payload.end()))
       return fail(Errc::internal, "re-reading the marked file did not give the message back" +
@@ -204,8 +206,7 @@ Result<void> check_output(const fs::path& in, const fs::path& out, const step::A
 }  // namespace
 
 Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
-                                const SecretKey& key, const MarkOptions& given) {
-  const MarkOptions options = normalised(given);
+                                const SecretKey& key, const MarkOptions& options) {
   const step::AtomicWriteOptions writing = publishing(in, options);
   if (auto ok = check_output(in, out, writing); !ok) return Unexpected(ok.error());
   auto prepared = prepare_mark(in, out, payload, key, options);
@@ -216,8 +217,7 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
 
 Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
                                 const SecretKey& key, Registry& registry, const std::string& recipient,
-                                const MarkOptions& given) {
-  const MarkOptions options = normalised(given);
+                                const MarkOptions& options) {
   step::AtomicWriteOptions writing = publishing(in, options);
   for (const char* suffix : {"", "-wal", "-shm", "-journal"})
     writing.protected_files.push_back({registry.path().string() + suffix, "registry"});

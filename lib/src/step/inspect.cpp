@@ -44,9 +44,9 @@ std::size_t count_type(const step::Part21File& file, std::string_view type) {
 
 }  // namespace
 
-Result<Inspection> inspect_file(const fs::path& path, const MarkOptions& given) {
-  const MarkOptions options = normalised(given);
-  auto loaded = step::load(path, options.code);
+Result<Inspection> inspect_file(const fs::path& path, const MarkOptions& options) {
+  if (auto ok = validate(options.settings); !ok) return Unexpected(ok.error());
+  auto loaded = step::load(path, options.settings.offset_code());
   if (!loaded) return Unexpected(loaded.error());
   const step::Loaded& l = *loaded;
   Inspection out;
@@ -68,7 +68,7 @@ Result<Inspection> inspect_file(const fs::path& path, const MarkOptions& given) 
     out.surface_slots = l.model.survey.surface_slots;
     out.curve_slots = l.model.survey.curve_slots;
     for (const SkippedPrimitive& s : l.model.survey.skipped) ++out.skipped_by_reason[to_string(s.reason)];
-    auto capacity = knotmark::capacity(l.model.survey.slots(), options.codec);
+    auto capacity = knotmark::capacity(l.model.survey.slots(), options.settings.codec_params());
     if (!capacity) return Unexpected(capacity.error());
     out.capacity = *capacity;
     return out;

@@ -86,8 +86,10 @@ Result<Loaded> load(const fs::path& path, const OffsetCode& code, bool xde) {
   });
 }
 
-Cover cover_of(const Loaded& l, const fs::path& path) {
-  return {l.model.survey.record, fingerprint_of(l.model.survey.record), path.filename().string(), l.hash};
+Cover cover_of(const Loaded& l, const fs::path& path, const MarkSettings& settings) {
+  Cover cover{l.model.survey.record, fingerprint_of(l.model.survey.record), path.filename().string(), l.hash};
+  cover.record.settings = settings;
+  return cover;
 }
 
 }  // namespace step
@@ -99,9 +101,10 @@ Result<std::string> file_hash(const std::filesystem::path& path) {
 }
 
 Result<Cover> read_cover(const std::filesystem::path& path, const MarkOptions& options) {
-  auto loaded = step::load(path, options.code);
+  if (auto ok = validate(options.settings); !ok) return Unexpected(ok.error());
+  auto loaded = step::load(path, options.settings.offset_code());
   if (!loaded) return Unexpected(loaded.error());
-  return step::cover_of(*loaded, path);
+  return step::cover_of(*loaded, path, options.settings);
 }
 
 }  // namespace knotmark

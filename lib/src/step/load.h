@@ -50,6 +50,6 @@ void release_text(Loaded& l);
 Result<void> restore_text(Loaded& l, const std::filesystem::path& path);
 
 /// The cover a load describes: its record, the record's fingerprint, the file's name and hash.
-Cover cover_of(const Loaded& l, const std::filesystem::path& path);
+Cover cover_of(const Loaded& l, const std::filesystem::path& path, const MarkSettings& settings);
 
 }  // namespace knotmark::step

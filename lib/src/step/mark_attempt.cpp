@@ -112,7 +112,7 @@ Result<EmbedReport> mark_once(Loaded& l, const Marking& marking, const MarkOptio
   auto cover_shape = deep_copy(l.read.shape);
   if (!cover_shape) return Unexpected(cover_shape.error());
   at.spare = *cover_shape;
-  auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.code);
+  auto report = brep::embed_model(marking.model, l.read.shape, marking.symbols, options.settings.offset_code());
   if (!report) return Unexpected(report.error());
   const bool reexport = options.mode == MarkOptions::Mode::reexport;
   // The splice needs only the report and the load's text; it is made first, so that the text can

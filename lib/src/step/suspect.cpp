@@ -16,11 +16,6 @@ namespace knotmark {
 
 namespace fs = std::filesystem;
 
-MarkOptions normalised(MarkOptions options) {
-  options.codec.symbol_bits = options.code.bits;  // one knob for the bits per slot
-  return options;
-}
-
 struct Suspect::Impl {
   step::ReadModel read;
   std::vector<Fingerprint> fingerprints;
@@ -65,9 +60,9 @@ Result<Suspect> SuspectAccess::make(step::ReadModel read) {
 
 namespace {
 
-Result<std::vector<SlotEvidence>> read_slots_under(const Suspect& suspect, const Cover& cover, const MarkOptions& options,
-                                                   std::size_t choice, std::size_t& choices) {
-  auto readings = extract(cover.record, SuspectAccess::shape(suspect), options.code, choice, choices);
+Result<std::vector<SlotEvidence>> read_slots_under(const Suspect& suspect, const Cover& cover, std::size_t choice,
+                                                   std::size_t& choices) {
+  auto readings = extract(cover.record, SuspectAccess::shape(suspect), cover.record.settings.offset_code(), choice, choices);
   if (!readings) return Unexpected(readings.error());
   std::vector<SlotEvidence> out;
   out.reserve(readings->size());
@@ -78,22 +73,23 @@ Result<std::vector<SlotEvidence>> read_slots_under(const Suspect& suspect, const
 
 }  // namespace
 
-Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover, const MarkOptions& given) {
+Result<std::vector<SlotEvidence>> read_slots(const Suspect& suspect, const Cover& cover) {
+  if (auto ok = validate(cover.record.settings); !ok) return Unexpected(ok.error());
   std::size_t choices = 1;
-  return read_slots_under(suspect, cover, normalised(given), 0, choices);
+  return read_slots_under(suspect, cover, 0, choices);
 }
 
-Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key, const MarkOptions& given) {
-  const MarkOptions options = normalised(given);
+Result<Extraction> extract(const Suspect& suspect, const Cover& cover, const SecretKey& key) {
+  if (auto ok = validate(cover.record.settings); !ok) return Unexpected(ok.error());
   std::size_t choices = 1;
   Result<Extraction> first = fail(Errc::no_valid_mark, "no reading");
   // A moved symmetric part pairs its nets in several equally good ways; the MAC picks the right one.
   for (std::size_t choice = 0; choice < std::min(choices, max_registration_choices); ++choice) {
-    auto evidence = read_slots_under(suspect, cover, options, choice, choices);
+    auto evidence = read_slots_under(suspect, cover, choice, choices);
     if (!evidence) return Unexpected(evidence.error());
     std::vector<std::optional<std::uint32_t>> symbols;
     for (const SlotEvidence& e : *evidence) symbols.push_back(e.symbol);
-    auto decoded = decode(symbols, key, cover.fingerprint, options.codec);
+    auto decoded = decode(symbols, key, cover.fingerprint, cover.record.settings.codec_params());
     if (decoded) return Extraction{std::move(*decoded), std::move(*evidence)};
     if (decoded.error().code != Errc::no_valid_mark) return Unexpected(decoded.error());
     if (choice == 0) first = Unexpected(decoded.error());

@@ -18,9 +18,6 @@ struct SuspectAccess {
   static const step::ReadModel& read(const Suspect& s);
 };
 
-/// `options` with the codec's symbol size taken from the offset code: one knob for the bits per slot.
-MarkOptions normalised(MarkOptions options);
-
 /// At most this many equally good registrations of a moved symmetric suspect are tried (each is
 /// one more MAC check: the chance of a false mark stays ~8·2^-64).
 inline constexpr std::size_t max_registration_choices = 8;

@@ -526,8 +526,8 @@ void compare_unmarked_nets(const CoverRecord& record, const brep::StegoNets& net
 
 }  // namespace
 
-Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover, const MarkOptions& options) {
-  auto evidence = read_slots(suspect, cover, options);
+Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover) {
+  auto evidence = read_slots(suspect, cover);
   if (!evidence) return Unexpected(evidence.error());
   using Verdict = PrimitiveVerdict;
   std::vector<Verdict> verdict(cover.record.primitives.size(), Verdict::identical);
@@ -548,7 +548,7 @@ Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover&
       g.missing += v == Verdict::missing;
     }
   };
-  const OffsetCode code = normalised(options).code;
+  const OffsetCode code = cover.record.settings.offset_code();
   // A symmetric part moved as a whole has several equally good registrations (brep::match); the
   // one that leaves the fewest nets and faces unexplained is the comparison.
   auto problems = [](const GeometryComparison& g) {
