@@ -78,10 +78,7 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
   // Each record is read with the settings it was marked with; flags that differ are ignored.
   Found found{options, true, false, std::move(*suspect), {}, std::nullopt, {}, std::nullopt};
   auto read_with = [&](const Cover& cover) {
-    const MarkSettings& s = cover.record.settings;
-    found.given_settings_ignored = flags.settings_given && (s.bits != options.settings.bits ||
-                                   s.min_rel != options.settings.min_rel || s.max_rel != options.settings.max_rel ||
-                                   s.mac_bits != options.settings.mac_bits);
+    found.given_settings_ignored = flags.settings_given && !read_alike(cover.record.settings, options.settings);
   };
   std::optional<Cover> best;
   for (const CoverMatch& match : *candidates) {

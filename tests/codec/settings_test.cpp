@@ -59,5 +59,14 @@ TEST(MarkSettings, EqualityComparesEveryField) {
   EXPECT_NE(a, MarkSettings{.min_redundancy = 0.3});
 }
 
+TEST(MarkSettings, TheMinimumRedundancyDoesNotChangeHowAMarkReads) {
+  const MarkSettings a;
+  EXPECT_TRUE(read_alike(a, MarkSettings{.min_redundancy = 0.5}));
+  EXPECT_FALSE(read_alike(a, MarkSettings{.bits = 6}));
+  EXPECT_FALSE(read_alike(a, MarkSettings{.min_rel = 0.002}));
+  EXPECT_FALSE(read_alike(a, MarkSettings{.max_rel = 0.02}));
+  EXPECT_FALSE(read_alike(a, MarkSettings{.mac_bits = 96}));
+}
+
 }  // namespace
 }  // namespace knotmark

@@ -348,7 +348,10 @@ TEST_F(RegistryTest, NoMarkIsRecordedAgainstADamagedOrDifferentCoverRecord) {
   ASSERT_FALSE(settings_differ);
   EXPECT_EQ(settings_differ.error().code, Errc::invalid_argument);
   EXPECT_NE(settings_differ.error().message.find("other settings"), std::string::npos);
-  // The same record is accepted again
+  // Another minimum redundancy reads the same: accepted, as the same record is
+  CoverRecord more_redundant = record;
+  more_redundant.settings.min_redundancy = 0.5;
+  EXPECT_TRUE(registry->add_cover(fingerprint_of(1), "a.step", "aa", more_redundant));
   EXPECT_TRUE(registry->add_cover(fingerprint_of(1), "a.step", "aa", record));
   // A stored record damaged on disk is refused, the damage named
   {

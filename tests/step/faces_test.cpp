@@ -137,6 +137,33 @@ TEST_F(FaceVerdicts, MarkedSampleKeepsEveryFace) {
 // Given the marked sample with every real rounded to 10 significant digits (a re-export with
 // fewer digits: most net fingerprints change), every face is still found the same by the
 // tolerant step, and no slotted net counts as added.
+// The settings of the embed travel in the cover's record: extract and compare_geometry read the
+// mark with them, whatever the defaults are.
+TEST_F(FaceVerdicts, ExtractionReadsWithTheSettingsOfTheRecord) {
+  MarkOptions options;
+  options.settings = {6, 0.002, 0.02, 64, 0.0};
+  const std::string message = "hi";
+  auto summary = embed_file(sample(), path("settings.step"), std::vector<std::uint8_t>(message.begin(), message.end()),
+                            key(), options);
+  ASSERT_TRUE(summary) << summary.error().message;
+  EXPECT_TRUE(summary->check.passed) << summary->check.summary;
+  EXPECT_EQ(summary->cover.record.settings, options.settings);
+  auto suspect = Suspect::read(path("settings.step"));
+  ASSERT_TRUE(suspect) << suspect.error().message;
+  auto read = extract(*suspect, summary->cover, key());
+  ASSERT_TRUE(read) << read.error().message;
+  EXPECT_EQ(std::string(read->decoded.payload.begin(), read->decoded.payload.end()), message);
+  EXPECT_EQ(read->decoded.erasures, 0u);
+  auto g = compare_geometry(*suspect, summary->cover);
+  ASSERT_TRUE(g) << g.error().message;
+  EXPECT_TRUE(g->same_geometry());
+  EXPECT_EQ(g->modified, 0u);
+  // The same cover with the default settings in its record reads no mark
+  Cover defaults = summary->cover;
+  defaults.record.settings = {};
+  EXPECT_FALSE(extract(*suspect, defaults, key()));
+}
+
 // `extract` reads the suspect without entity ids or file information (SuspectUse::extract); the
 // registry lookup keys and every slot's reading must be those of the full read.
 TEST_F(FaceVerdicts, ShapeOnlySuspectReadsTheSameMark) {

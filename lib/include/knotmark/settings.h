@@ -26,6 +26,12 @@ struct MarkSettings {
   friend bool operator==(const MarkSettings&, const MarkSettings&) = default;
 };
 
+/// Same bits, offset range and MAC size: a mark made with one is read with the other (the minimum
+/// redundancy only decides whether an embed goes ahead).
+inline bool read_alike(const MarkSettings& a, const MarkSettings& b) noexcept {
+  return a.bits == b.bits && a.min_rel == b.min_rel && a.max_rel == b.max_rel && a.mac_bits == b.mac_bits;
+}
+
 /// Errors: invalid_argument (bits outside 1..16, an offset range the offset code refuses, a MAC
 /// size or minimum redundancy the codec refuses), naming what is wrong.
 Result<void> validate(const MarkSettings& settings);

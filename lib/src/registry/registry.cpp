@@ -228,10 +228,10 @@ Result<std::int64_t> Registry::add_cover(const Fingerprint& fingerprint, const s
       if (!stored)
         return fail(Errc::parse_error, "registry: the stored record of cover " + std::to_string(id) +
                                            " is damaged (" + stored.error().message + "); no mark can be recorded against it");
-      if (stored->settings != record.settings)
+      if (!read_alike(stored->settings, record.settings))
         return fail(Errc::invalid_argument, "registry: cover " + std::to_string(id) +
-                                                " is recorded with other settings (--bits, --offset-range, --mac-bits or "
-                                                "--min-redundancy); a mark made now could not be read back by registry");
+                                                " is recorded with other settings (--bits, --offset-range or --mac-bits); "
+                                                "a mark made now could not be read back by registry");
       if (!same_slot_table(*stored, record))
         return fail(Errc::invalid_argument, "registry: cover " + std::to_string(id) +
                                                 " is recorded with another slot table (damaged, or marked with other "
