@@ -86,6 +86,18 @@ Result<Found> find_mark(const std::string& suspect_path, const CoverSource& sour
     if (!entry) return Unexpected(entry.error());
     Cover cover{std::move(entry->record), entry->fingerprint, entry->source_name, entry->source_hash};
     auto extraction = extract(found.suspect, cover, key);
+    // A record from before the settings were stored says the defaults; a mark made then with other
+    // flags is read with those flags when they are given again.
+    if (!extraction && extraction.error().code == Errc::no_valid_mark && flags.settings_given &&
+        !read_alike(cover.record.settings, options.settings)) {
+      Cover with_flags = cover;
+      with_flags.record.settings = options.settings;
+      if (auto again = extract(found.suspect, with_flags, key)) {
+        extraction = std::move(again);
+        cover = std::move(with_flags);
+        found.settings_from_registry = false;
+      }
+    }
     if (extraction) {
       read_with(cover);
       found.mark = registry_mark(*registry, match.cover_id, key, extraction->decoded.payload);

@@ -21,7 +21,8 @@ void add_cover_source(CLI::App& cmd, CoverSource& source);
 
 struct Found {
   MarkOptions options;  ///< as given by the flags
-  /// Where the cover's settings came from: the flags (--original), or the registry's record,
+  /// Where the cover's settings came from: the flags (--original, or a registry record that
+  /// read no mark with its own settings but did with the flags), or the registry's record,
   /// which then wins over flags that differ.
   bool settings_from_registry = false;
   bool given_settings_ignored = false;

@@ -7,6 +7,7 @@
 
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <STEPControl_Writer.hxx>
+#include <SQLiteCpp/SQLiteCpp.h>
 
 #include <chrono>
 #include <cstdio>
@@ -147,6 +148,36 @@ TEST_F(Cli, ExtractAndVerifyReadTheSettingsFromTheRegistryRecord) {
   const Ran without = knotmark({"extract", out.string(), "--original", in.string(), "--key", key_});
   EXPECT_EQ(without.code, 4);
   EXPECT_NE(without.err.find("--bits"), std::string::npos) << without.err;
+}
+
+TEST_F(Cli, ARecordFromBeforeTheSettingsWereStoredReadsWithTheFlagsGivenAgain) {
+  // Given a mark made with --bits 6 in a registry whose record is rewritten as format 3 (no settings)
+  const fs::path in = sample_model(), out = dir_ / "marked.step", db = dir_ / "registry.db";
+  ASSERT_EQ(knotmark({"embed", in.string(), "-o", out.string(), "--key", key_, "--message", "hi", "--bits", "6",
+                      "--registry", db.string()}).code, 0);
+  expect_same_shape(in, out);
+  {
+    SQLite::Database sql(db.string(), SQLite::OPEN_READWRITE);
+    SQLite::Statement select(sql, "SELECT record FROM covers");
+    ASSERT_TRUE(select.executeStep());
+    const auto* blob = static_cast<const std::uint8_t*>(select.getColumn(0).getBlob());
+    json record = json::from_cbor(std::vector<std::uint8_t>(blob, blob + select.getColumn(0).getBytes()));
+    record["format"] = 3;
+    record.erase("settings");
+    const std::vector<std::uint8_t> bytes = json::to_cbor(record);
+    SQLite::Statement update(sql, "UPDATE covers SET record = ?");
+    update.bind(1, bytes.data(), int(bytes.size()));
+    update.exec();
+  }
+  // When extract reads it without flags, Then the default settings find no mark
+  EXPECT_EQ(knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_}).code, 4);
+  // When the embed's flags are given again, Then the mark reads, and --json says from the flags
+  const Ran with_flags = knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_, "--bits", "6",
+                                   "--json"});
+  ASSERT_EQ(with_flags.code, 0) << with_flags.err;
+  EXPECT_EQ(parse(with_flags)["message"], "hi");
+  EXPECT_EQ(parse(with_flags)["settings"]["from"], "flags");
+  EXPECT_EQ(parse(with_flags)["settings"]["bits"], 6);
 }
 
 TEST_F(Cli, ReexportModeWritesTheWholeModelThroughXde) {
