@@ -7,6 +7,7 @@
 
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <STEPControl_Writer.hxx>
+#include <SQLiteCpp/SQLiteCpp.h>
 
 #include <chrono>
 #include <cstdio>
@@ -106,6 +107,77 @@ TEST_F(Cli, EmbedExtractVerifyWithOriginalAndRegistry) {
   const Ran unmarked = knotmark({"extract", in.string(), "--original", in.string(), "--key", key_});
   EXPECT_EQ(unmarked.code, 4);
   EXPECT_TRUE(unmarked.out.empty());
+}
+
+TEST_F(Cli, ExtractAndVerifyReadTheSettingsFromTheRegistryRecord) {
+  // Given a mark made with settings other than the defaults, recorded in a registry
+  const fs::path in = sample_model(), out = dir_ / "marked.step", db = dir_ / "registry.db";
+  const Ran embed = knotmark({"embed", in.string(), "-o", out.string(), "--key", key_, "--message", "hi",
+                              "--bits", "6", "--offset-range", "0.002,0.02", "--registry", db.string()});
+  ASSERT_EQ(embed.code, 0) << embed.err;
+  expect_same_shape(in, out);
+
+  // When extract and verify use the registry without those flags, Then they read the mark
+  const Ran by_registry = knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_, "--json"});
+  ASSERT_EQ(by_registry.code, 0) << by_registry.err;
+  const json x = parse(by_registry);
+  EXPECT_EQ(x["message"], "hi");
+  EXPECT_EQ(x["erasures"].get<int>(), 0);
+  EXPECT_EQ(x["settings"]["bits"], 6);
+  EXPECT_EQ(x["settings"]["offset_range"], json::array({0.002, 0.02}));
+  EXPECT_EQ(x["settings"]["from"], "registry");
+  EXPECT_FALSE(x["settings"].contains("ignored"));
+  const Ran verify = knotmark({"verify", out.string(), "--registry", db.string(), "--key", key_, "--json"});
+  EXPECT_EQ(verify.code, 0) << verify.out << verify.err;
+  EXPECT_EQ(parse(verify)["verdict"], "marked_identical");
+  EXPECT_EQ(parse(verify)["settings"]["bits"], 6);
+
+  // Flags that differ from the record are ignored, and said so in --json
+  const Ran other_flags = knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_, "--bits", "8",
+                                    "--json"});
+  ASSERT_EQ(other_flags.code, 0) << other_flags.err;
+  EXPECT_EQ(parse(other_flags)["message"], "hi");
+  EXPECT_EQ(parse(other_flags)["settings"]["bits"], 6);
+  EXPECT_EQ(parse(other_flags)["settings"]["ignored"]["bits"], 8);
+
+  // An original file carries no settings: with --original they are the flags, as given to the embed
+  const Ran by_original = knotmark({"extract", out.string(), "--original", in.string(), "--key", key_, "--bits", "6",
+                                    "--offset-range", "0.002,0.02"});
+  EXPECT_EQ(by_original.code, 0) << by_original.err;
+  EXPECT_EQ(by_original.out, "hi\n");
+  const Ran without = knotmark({"extract", out.string(), "--original", in.string(), "--key", key_});
+  EXPECT_EQ(without.code, 4);
+  EXPECT_NE(without.err.find("--bits"), std::string::npos) << without.err;
+}
+
+TEST_F(Cli, ARecordFromBeforeTheSettingsWereStoredReadsWithTheFlagsGivenAgain) {
+  // Given a mark made with --bits 6 in a registry whose record is rewritten as format 3 (no settings)
+  const fs::path in = sample_model(), out = dir_ / "marked.step", db = dir_ / "registry.db";
+  ASSERT_EQ(knotmark({"embed", in.string(), "-o", out.string(), "--key", key_, "--message", "hi", "--bits", "6",
+                      "--registry", db.string()}).code, 0);
+  expect_same_shape(in, out);
+  {
+    SQLite::Database sql(db.string(), SQLite::OPEN_READWRITE);
+    SQLite::Statement select(sql, "SELECT record FROM covers");
+    ASSERT_TRUE(select.executeStep());
+    const auto* blob = static_cast<const std::uint8_t*>(select.getColumn(0).getBlob());
+    json record = json::from_cbor(std::vector<std::uint8_t>(blob, blob + select.getColumn(0).getBytes()));
+    record["format"] = 3;
+    record.erase("settings");
+    const std::vector<std::uint8_t> bytes = json::to_cbor(record);
+    SQLite::Statement update(sql, "UPDATE covers SET record = ?");
+    update.bind(1, bytes.data(), int(bytes.size()));
+    update.exec();
+  }
+  // When extract reads it without flags, Then the default settings find no mark
+  EXPECT_EQ(knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_}).code, 4);
+  // When the embed's flags are given again, Then the mark reads, and --json says from the flags
+  const Ran with_flags = knotmark({"extract", out.string(), "--registry", db.string(), "--key", key_, "--bits", "6",
+                                   "--json"});
+  ASSERT_EQ(with_flags.code, 0) << with_flags.err;
+  EXPECT_EQ(parse(with_flags)["message"], "hi");
+  EXPECT_EQ(parse(with_flags)["settings"]["from"], "flags");
+  EXPECT_EQ(parse(with_flags)["settings"]["bits"], 6);
 }
 
 TEST_F(Cli, ReexportModeWritesTheWholeModelThroughXde) {

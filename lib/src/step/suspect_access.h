@@ -1,6 +1,6 @@
 #pragma once
 // Internal to the file-level API (step/suspect.cpp, step/verify.cpp): what its parts see of a
-// Suspect, and the option rules that embedding, extraction and verification share.
+// Suspect.
 
 #include <TopoDS_Shape.hxx>
 
@@ -15,8 +15,5 @@ struct SuspectAccess {
   static const TopoDS_Shape& shape(const Suspect& s);
   static const step::ReadModel& read(const Suspect& s);
 };
-
-/// `options` with the codec's symbol size taken from the offset code: one knob for the bits per slot.
-MarkOptions normalised(MarkOptions options);
 
 }  // namespace knotmark

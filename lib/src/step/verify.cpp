@@ -12,10 +12,10 @@
 
 namespace knotmark {
 
-Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover, const MarkOptions& options) {
-  auto evidence = read_slots(suspect, cover, options);
+Result<GeometryComparison> compare_geometry(const Suspect& suspect, const Cover& cover) {
+  auto evidence = read_slots(suspect, cover);
   if (!evidence) return Unexpected(evidence.error());
-  const OffsetCode code = normalised(options).code;
+  const OffsetCode code = cover.record.settings.offset_code();
   const step::ReadModel& read = SuspectAccess::read(suspect);
   // A face is named by its surface's entity id, which the reader kept per face TShape.
   auto entity_of = [&read](const TopoDS_Face& face) -> std::uint64_t {
