@@ -40,9 +40,10 @@ MarkCount marks_in(const fs::path& db, const std::string& key_id) {
   MarkCount count;
   auto registry = Registry::open(db);
   if (!registry) return count;
-  for (std::int64_t id = 1; auto cover = registry->cover(id); ++id)
-    for (const MarkEntry& m : *registry->marks(id, key_id))
-      m.pending ? count.pending.push_back(m.output_hash) : void(++count.issued);
+  for (std::int64_t id = 1; auto cover = registry->cover(id); ++id) {
+    const auto marks = registry->marks(id, key_id);  // kept: a range over *temporary would dangle
+    for (const MarkEntry& m : *marks) m.pending ? count.pending.push_back(m.output_hash) : void(++count.issued);
+  }
   return count;
 }
 

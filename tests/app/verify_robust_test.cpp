@@ -148,12 +148,14 @@ class VerifyAttacked : public MarkedCover {
            });
   }
 
-  /// (d) A registry record as format 2 wrote it (no "nets" beside "unmarked", no parameter values
-  /// in the face prints) and one as format 1 (no faces either) still load and verify the marked copy.
+  /// (d) A registry record as format 2 wrote it (no settings, no "nets" beside "unmarked", no
+  /// parameter values in the face prints) and one as format 1 (no faces either) still load and
+  /// verify the marked copy.
   void expect_older_formats_verify() {
     json doc = json::from_cbor(serialize(cover_.record));
-    ASSERT_EQ(doc["format"].get<int>(), 3);
+    ASSERT_EQ(doc["format"].get<int>(), 4);
     doc["format"] = 2;
+    doc.erase("settings");  // the mark used the defaults older records are read with
     doc.erase("nets");
     for (json& f : doc["faces"])
       if (f.size() > 10) f.erase(10);
