@@ -161,6 +161,14 @@ TEST_F(AtomicFile, TheOutputIsNeverMoreReadableThanTheInput) {
   ::umask(077);
   EXPECT_TRUE(write_file_atomically(dir_ / "masked.stp", "x", {input, false, {}}));
   EXPECT_EQ(mode_of(dir_ / "masked.stp"), 0600u);
+  // A read-only original (a vault's) gives a copy its owner can write, as readable as it
+  ::umask(022);
+  fs::permissions(input, fs::perms(0444));
+  EXPECT_TRUE(write_file_atomically(dir_ / "from-vault.stp", "x", {input, false, {}}));
+  EXPECT_EQ(mode_of(dir_ / "from-vault.stp"), 0644u);
+  fs::permissions(input, fs::perms(0440));
+  EXPECT_TRUE(write_file_atomically(dir_ / "from-group.stp", "x", {input, false, {}}));
+  EXPECT_EQ(mode_of(dir_ / "from-group.stp"), 0640u);
   ::umask(old_mask);
 }
 

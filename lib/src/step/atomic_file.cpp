@@ -158,12 +158,13 @@ Result<void> write_file_atomically(const fs::path& target, std::string_view byte
   if (fd < 0) return fail(Errc::write_failed, "cannot create a temporary file in " + folder.string() + ": " + errno_text());
   TempFile temp(fd, name.data());
 
-  // mkstemp creates 0600; widen to the input's read bits at most, less the umask and less those
-  // of the file replaced, so that marking never exposes a part more than its original.
+  // mkstemp creates 0600; widen to the umask's mode, with no read bit that the input (or the file
+  // replaced) lacks, so that marking never exposes a part more than its original. Write bits
+  // follow the umask only: a read-only original still gives a copy its owner can write.
   mode_t mode = 0666 & ~current_umask();
   struct stat st {};
-  if (!options.input.empty() && ::stat(options.input.c_str(), &st) == 0) mode &= st.st_mode & 0666;
-  if (::stat(absolute.c_str(), &st) == 0) mode &= st.st_mode & 0666;
+  if (!options.input.empty() && ::stat(options.input.c_str(), &st) == 0) mode &= ~(0444 & ~st.st_mode);
+  if (::stat(absolute.c_str(), &st) == 0) mode &= ~(0444 & ~st.st_mode);
   if (::fchmod(temp.fd(), mode) != 0) return fail(Errc::write_failed, "cannot set the mode of " + temp.path() + ": " + errno_text());
 
   std::size_t done = 0;

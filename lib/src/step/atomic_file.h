@@ -15,8 +15,8 @@ namespace knotmark::step {
 
 struct AtomicWriteOptions {
   /// The input the output was made from; writing onto it is refused unless replace_input is set.
-  /// The output is never more readable than the input: it gets the input's permission bits less
-  /// the umask (and less those of the file it replaces).
+  /// The output is never more readable than the input: it gets the umask's mode without the read
+  /// bits that the input (or the file it replaces) lacks.
   std::filesystem::path input;
   /// Replace the input in place (still through the same temporary file and rename).
   bool replace_input = false;
