@@ -301,26 +301,30 @@ Result<std::int64_t> Registry::add_mark(const MarkEntry& mark) {
   }
 }
 
-Result<void> Registry::confirm_mark(std::int64_t id) {
+namespace {
+
+/// Runs `sql` (one statement on `id`, restricted to pending marks); exactly one row must change.
+Result<void> change_pending_mark(SQLite::Database& db, const char* sql, std::int64_t id, const char* what) {
   try {
-    SQLite::Statement update(impl_->db, "UPDATE marks SET state = 'issued' WHERE id = ? AND state = 'pending'");
-    update.bind(1, id);
-    if (update.exec() != 1) return fail(Errc::invalid_argument, "registry: no pending mark " + std::to_string(id));
+    SQLite::Statement change(db, sql);
+    change.bind(1, id);
+    if (change.exec() != 1) return fail(Errc::invalid_argument, "registry: no pending mark " + std::to_string(id));
     return {};
   } catch (const std::exception& e) {
-    return write_error("confirming a mark", e);
+    return write_error(what, e);
   }
 }
 
+}  // namespace
+
+Result<void> Registry::confirm_mark(std::int64_t id) {
+  return change_pending_mark(impl_->db, "UPDATE marks SET state = 'issued' WHERE id = ? AND state = 'pending'", id,
+                             "confirming a mark");
+}
+
 Result<void> Registry::remove_pending_mark(std::int64_t id) {
-  try {
-    SQLite::Statement remove(impl_->db, "DELETE FROM marks WHERE id = ? AND state = 'pending'");
-    remove.bind(1, id);
-    if (remove.exec() != 1) return fail(Errc::invalid_argument, "registry: no pending mark " + std::to_string(id));
-    return {};
-  } catch (const std::exception& e) {
-    return write_error("removing a pending mark", e);
-  }
+  return change_pending_mark(impl_->db, "DELETE FROM marks WHERE id = ? AND state = 'pending'", id,
+                             "removing a pending mark");
 }
 
 Result<std::vector<CoverMatch>> Registry::find_covers(std::span<const Fingerprint> suspect, std::size_t limit) {

@@ -195,20 +195,13 @@ Result<Prepared> prepare_mark(const fs::path& in, const fs::path& out, std::span
   return Prepared{std::move(summary), std::move(written.bytes)};
 }
 
-/// Refuses, before any work, an output the write would refuse at the end.
-Result<void> check_output(const fs::path& in, const fs::path& out, const step::AtomicWriteOptions& writing) {
-  std::error_code ec;
-  if (!writing.replace_input && fs::equivalent(in, out, ec))
-    return fail(Errc::invalid_argument, out.string() + " is the input; pass --in-place to replace it");
-  return step::check_output_target(out, writing);
-}
-
 }  // namespace
 
 Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::span<const std::uint8_t> payload,
                                 const SecretKey& key, const MarkOptions& options) {
   const step::AtomicWriteOptions writing = publishing(in, options);
-  if (auto ok = check_output(in, out, writing); !ok) return Unexpected(ok.error());
+  // Refused before any work what the write would refuse at the end.
+  if (auto ok = step::check_output_target(out, writing); !ok) return Unexpected(ok.error());
   auto prepared = prepare_mark(in, out, payload, key, options);
   if (!prepared) return Unexpected(prepared.error());
   if (auto ok = step::write_file_atomically(out, prepared->bytes, writing); !ok) return Unexpected(ok.error());
@@ -221,7 +214,8 @@ Result<EmbedSummary> embed_file(const fs::path& in, const fs::path& out, std::sp
   step::AtomicWriteOptions writing = publishing(in, options);
   for (const char* suffix : {"", "-wal", "-shm", "-journal"})
     writing.protected_files.push_back({registry.path().string() + suffix, "registry"});
-  if (auto ok = check_output(in, out, writing); !ok) return Unexpected(ok.error());
+  // Refused before any work what the write would refuse at the end.
+  if (auto ok = step::check_output_target(out, writing); !ok) return Unexpected(ok.error());
   auto prepared = prepare_mark(in, out, payload, key, options);
   if (!prepared) return Unexpected(prepared.error());
   EmbedSummary& summary = prepared->summary;
