@@ -91,7 +91,7 @@ Result<void> read_line(const Part21File& file, const std::vector<Param>& p, Elem
   auto dir = vec3_of(file, p[2].ref, v.axis, "DIRECTION");
   if (!dir) return Unexpected(dir.error());
   v.axis_dir = *dir;
-  v.position_param = p[2].text;
+  v.position_param = p[1].text;
   return {};
 }
 
@@ -101,11 +101,10 @@ std::string vec3_text(std::uint64_t id, std::string_view type, const Vec3& v) {
          "," + format_real(v[2]) + "));";
 }
 
-/// The instance's text with the bytes `range` (file offsets inside it) replaced by `with`.
-std::string replaced(const Part21File& file, const InstanceRecord& instance, ByteRange range, const std::string& with) {
-  const std::string_view all = file.text(instance);
-  const std::size_t at = range.begin - instance.text.begin;
-  return std::string(all.substr(0, at)) + with + std::string(all.substr(at + range.size()));
+/// `text`, an instance's text that starts at file offset `start`, with the file bytes `range`
+/// in it replaced by `with`.
+std::string replaced(std::string text, std::size_t start, ByteRange range, const std::string& with) {
+  return text.replace(range.begin - start, range.size(), with);
 }
 
 }  // namespace
@@ -208,11 +207,9 @@ Result<PlacementEdit> move_placement(const Part21File& file, const References& r
                                           moved.frame.location, "CARTESIAN_POINT");
   if (view.kind == CarrierKind::line) {
     if (moved.frame.axis != written->axis) return fail(Errc::invalid_argument, "a line's move keeps its direction");
-    if (location != view.location) {
-      auto parsed = parse_instance(file, *carrier);
-      if (!parsed) return Unexpected(parsed.error());
-      edit.replaced.emplace_back(view.id, replaced(file, *carrier, parsed->records[0].params[1].text, "#" + std::to_string(location)));
-    }
+    if (location != view.location)
+      edit.replaced.emplace_back(view.id, replaced(std::string(file.text(*carrier)), carrier->text.begin,
+                                                   view.position_param, "#" + std::to_string(location)));
     return edit;
   }
   const std::uint64_t axis = value_id(view.axis, moved.frame.axis == written->axis, moved.frame.axis, "DIRECTION");
@@ -234,11 +231,9 @@ Result<PlacementEdit> move_placement(const Part21File& file, const References& r
     // The radius follows the position in the instance: replace it first, offsets before it stay.
     std::string text(file.text(*carrier));
     const std::size_t start = carrier->text.begin;
-    auto put = [&](ByteRange r, const std::string& with) {
-      text = text.substr(0, r.begin - start) + with + text.substr(r.end - start);
-    };
-    if (radius_changed) put(view.radius_param, format_real(moved.radius));
-    if (placement != view.placement) put(view.position_param, "#" + std::to_string(placement));
+    if (radius_changed) text = replaced(std::move(text), start, view.radius_param, format_real(moved.radius));
+    if (placement != view.placement)
+      text = replaced(std::move(text), start, view.position_param, "#" + std::to_string(placement));
     edit.replaced.emplace_back(view.id, std::move(text));
   }
   return edit;

@@ -38,7 +38,8 @@ struct ElementaryView {
   double minor_radius = 0.0;  ///< torus
   double semi_angle = 0.0;    ///< cone, in the file's plane angle unit
   double magnitude = 0.0;     ///< line: its VECTOR's magnitude
-  ByteRange position_param;   ///< the text of the placement reference in the carrier's own instance
+  ByteRange position_param;   ///< the reference a move rewrites in the carrier's own instance: its
+                              ///< placement (a line: its point)
   ByteRange radius_param;     ///< the text of the radius (cylinder, cone, sphere, circle)
 };
 
